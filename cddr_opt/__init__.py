@@ -1,0 +1,19 @@
+"""cddr-opt: kinematics, statics and tension allocation for planar cable-direct-driven robots.
+
+The model follows Williams & Gallina, "Planar Cable-Direct-Driven Robots, Part I: Kinematics
+and Statics" (ASME DETC 2001); equation numbers in docstrings are the paper's.
+"""
+
+from .kinematics import InconsistentLengthsError, SingularPoseError
+from .robot import PAPER_SQUARE_SIDE, PAPER_TRIANGLE_SIDE, CableRobot
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "PAPER_SQUARE_SIDE",
+    "PAPER_TRIANGLE_SIDE",
+    "CableRobot",
+    "InconsistentLengthsError",
+    "SingularPoseError",
+    "__version__",
+]

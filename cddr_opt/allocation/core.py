@@ -1,0 +1,497 @@
+"""Tension allocation: the problem, the result, the status vocabulary and the method registry.
+
+Every allocation method solves, for each pose of a batch,
+
+    find t  with  S t = f  (8)-(9)  and  t_min <= t <= t_max,
+
+choosing one solution by its own rule. A method is a function
+``solve(problem: AllocationProblem, **options) -> MethodOutput`` registered with
+:func:`register_method`; :func:`allocate` builds the problem once (the pose's geometry is shared
+by every method), calls the method, then checks its output before returning an
+:class:`Allocation`: tensions that do not satisfy ``S t = f`` or the bounds are never called
+feasible.
+"""
+
+from __future__ import annotations
+
+import enum
+import importlib.util
+import time
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._validation import as_poses
+from ..kinematics import SingularPoseError
+
+__all__ = [
+    "Allocation",
+    "AllocationProblem",
+    "MethodInfo",
+    "MethodOutput",
+    "Status",
+    "allocate",
+    "available_methods",
+    "build_problem",
+    "get_method",
+    "method_info",
+    "register_method",
+    "verify_tensions",
+]
+
+
+class Status(str, enum.Enum):
+    """One status vocabulary shared by every method and backend.
+
+    The members compare equal to their string values (``Status.OPTIMAL == "optimal"``).
+    """
+
+    #: An optimum of the method's objective, verified (S t = f and bounds).
+    OPTIMAL = "optimal"
+    #: Valid tensions from a method that does not optimise (paper, pinv, closed-form).
+    FEASIBLE = "feasible"
+    #: No tensions within ``[t_min, t_max]`` produce the force at this pose.
+    INFEASIBLE = "infeasible"
+    #: The pose is not in the statics workspace (or on its boundary), so the method cannot work.
+    OUTSIDE_WORKSPACE = "outside statics workspace"
+    #: The method's own answer breaks a bound, although feasible tensions may exist.
+    BOUNDS_EXCEEDED = "bounds exceeded"
+    #: The objective is unbounded below on the feasible set.
+    UNBOUNDED = "unbounded"
+    #: The backend failed to return a solution.
+    SOLVER_FAILED = "solver failed"
+    #: The backend returned tensions that fail the residual or bound check.
+    VERIFICATION_FAILED = "verification failed"
+
+    @property
+    def code(self) -> int:
+        return _STATUS_CODES[self]
+
+    @property
+    def feasible(self) -> bool:
+        return self in (Status.OPTIMAL, Status.FEASIBLE)
+
+    def __str__(self) -> str:
+        return self.value
+
+
+STATUSES: tuple[Status, ...] = tuple(Status)
+_STATUS_CODES = {s: i for i, s in enumerate(STATUSES)}
+_STATUS_NAMES = np.array([s.value for s in STATUSES])
+#: Integer codes used inside batch kernels (``Status.X.code``).
+OPTIMAL, FEASIBLE, INFEASIBLE, OUTSIDE, BOUNDS_EXCEEDED, UNBOUNDED, FAILED, UNVERIFIED = range(8)
+_FEASIBLE_CODES = (OPTIMAL, FEASIBLE)
+
+
+@dataclass(frozen=True, eq=False)
+class AllocationProblem:
+    """A batch of allocation problems with their geometry computed once.
+
+    Attributes
+    ----------
+    anchors : ndarray ``(n, 2)``
+        Anchor points [m].
+    x : ndarray ``(N, 2)``
+        Poses [m].
+    force : ndarray ``(N, 2)``
+        Force to exert on the environment [N].
+    t_min, t_max : ndarray ``(N, n)``
+        Tension bounds [N]; ``t_max`` may be ``inf``.
+    S : ndarray ``(N, 2, n)``
+        Structure matrices (9).
+    lengths : ndarray ``(N, n)``
+        Cable lengths (1) [m].
+    single : bool
+        Whether the user passed one pose (results are then unbatched).
+    """
+
+    anchors: np.ndarray
+    x: np.ndarray
+    force: np.ndarray
+    t_min: np.ndarray
+    t_max: np.ndarray
+    S: np.ndarray
+    lengths: np.ndarray
+    single: bool = False
+
+    @property
+    def n_poses(self) -> int:
+        return int(self.S.shape[0])
+
+    @property
+    def n_cables(self) -> int:
+        return int(self.S.shape[2])
+
+    @property
+    def bounded_above(self) -> bool:
+        return bool(np.all(np.isfinite(self.t_max)))
+
+    def subset(self, mask: np.ndarray) -> AllocationProblem:
+        """The sub-batch selected by a boolean mask or an index array."""
+        return AllocationProblem(
+            self.anchors, self.x[mask], self.force[mask], self.t_min[mask], self.t_max[mask],
+            self.S[mask], self.lengths[mask], False,
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class MethodOutput:
+    """What a method returns to :func:`allocate` (always batched).
+
+    ``tensions`` ``(N, n)`` (NaN where there is no answer), ``status`` ``(N,)`` integer codes of
+    :class:`Status`, ``objective`` ``(N,)`` the method's objective at its answer (NaN if none),
+    ``backend`` the solver that produced it, and ``extras`` anything else worth keeping (duals,
+    iteration counts, chosen cable pairs...).
+    """
+
+    tensions: np.ndarray
+    status: np.ndarray
+    objective: np.ndarray
+    backend: str
+    extras: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True, eq=False)
+class Allocation:
+    """Cable tensions for one pose or a batch, with their own checks.
+
+    Attributes
+    ----------
+    tensions : ndarray
+        ``(n,)`` or ``(N, n)`` [N]; NaN rows where no valid answer exists.
+    feasible : bool or ndarray of bool
+        True where the tensions passed the check ``|S t - f| <= tol`` and the bounds.
+    status : Status or ndarray of str
+        Why (see :class:`Status`); a batch holds the string values.
+    objective : float or ndarray
+        The method's objective at the answer (NaN where infeasible).
+    residual : float or ndarray
+        ``|S t - f|_2`` [N] of the returned tensions (NaN where infeasible).
+    bound_violation : float or ndarray
+        Largest ``max(t_min - t, t - t_max, 0)`` [N] (NaN where infeasible).
+    method, backend : str
+        Which method and solver produced the answer.
+    solve_time : float
+        Wall time [s] of the method on the whole batch (geometry excluded).
+    extras : dict
+        Method-specific data (duals, chosen cables, iteration counts, ...).
+    """
+
+    tensions: np.ndarray
+    feasible: Any
+    status: Any
+    objective: Any
+    residual: Any
+    bound_violation: Any
+    method: str
+    backend: str
+    solve_time: float
+    extras: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def n_poses(self) -> int:
+        return 1 if self.tensions.ndim == 1 else int(self.tensions.shape[0])
+
+    @property
+    def norm1(self):
+        """``||t||_1`` [N], the paper's energy proxy (section 5)."""
+        return np.abs(self.tensions).sum(axis=-1)
+
+    def status_counts(self) -> dict[str, int]:
+        """How many poses ended in each status."""
+        vals, counts = np.unique(np.atleast_1d(np.asarray(self.status, dtype=str)),
+                                 return_counts=True)
+        return {str(v): int(c) for v, c in zip(vals, counts)}
+
+    def __repr__(self) -> str:
+        if self.n_poses == 1 and self.tensions.ndim == 1:
+            return (f"Allocation(method={self.method!r}, backend={self.backend!r}, "
+                    f"status={str(self.status)!r}, tensions={np.array2string(self.tensions, precision=6)})")
+        return (f"Allocation(method={self.method!r}, backend={self.backend!r}, "
+                f"n_poses={self.n_poses}, feasible={int(np.sum(self.feasible))}/{self.n_poses})")
+
+
+# ---------------------------------------------------------------------------- registry
+@dataclass(frozen=True)
+class MethodInfo:
+    """A registered method: its function and what it can do."""
+
+    name: str
+    solve: Callable[..., MethodOutput]
+    description: str
+    backends: tuple[str, ...] = ()
+    default_backend: str | None = None
+    n_cables: tuple[int, ...] | None = None  # None: any n
+    optimal: bool = True  # whether its feasible answers are optima of its objective
+
+    def installed_backends(self) -> tuple[str, ...]:
+        return tuple(b for b in self.backends if backend_installed(b))
+
+
+_REGISTRY: dict[str, MethodInfo] = {}
+
+#: Python modules each optional backend needs (checked with importlib.util.find_spec).
+BACKEND_MODULES: dict[str, tuple[str, ...]] = {
+    "batch": (),
+    "numpy": (),
+    "highs": ("highspy",),
+    "scipy-highs": ("scipy",),
+    "cvxpy": ("cvxpy",),
+    "cvxpy-clarabel": ("cvxpy", "clarabel"),
+    "osqp": ("qpsolvers", "osqp"),
+    "clarabel": ("qpsolvers", "clarabel"),
+    "daqp": ("qpsolvers", "daqp"),
+    "proxqp": ("qpsolvers", "proxsuite"),
+    "quadprog": ("qpsolvers", "quadprog"),
+    "piqp": ("qpsolvers", "piqp"),
+    "ecos": ("qpsolvers", "ecos"),
+    "scs": ("qpsolvers", "scs"),
+    "cvxopt": ("qpsolvers", "cvxopt"),
+    "qpalm": ("qpsolvers", "qpalm"),
+    "qpoases": ("qpsolvers", "qpoases"),
+    "gurobi": ("qpsolvers", "gurobipy"),
+    "mosek": ("qpsolvers", "mosek"),
+}
+
+
+def backend_installed(name: str) -> bool:
+    """Whether the Python modules a backend needs can be imported (without importing them)."""
+    mods = BACKEND_MODULES.get(name)
+    if mods is None:
+        return False
+    return all(importlib.util.find_spec(m) is not None for m in mods)
+
+
+def register_method(
+    name: str,
+    *,
+    description: str,
+    backends: tuple[str, ...] = (),
+    default_backend: str | None = None,
+    n_cables: tuple[int, ...] | None = None,
+    optimal: bool = True,
+) -> Callable[[Callable[..., MethodOutput]], Callable[..., MethodOutput]]:
+    """Decorator that adds an allocation method to the registry.
+
+    Examples
+    --------
+    >>> @register_method("uniform-demo", description="...", optimal=False)  # doctest: +SKIP
+    ... def solve(problem, **options): ...
+    """
+
+    def deco(func: Callable[..., MethodOutput]) -> Callable[..., MethodOutput]:
+        if name in _REGISTRY and _REGISTRY[name].solve is not func:
+            raise ValueError(f"an allocation method named {name!r} is already registered")
+        _REGISTRY[name] = MethodInfo(name, func, description, tuple(backends), default_backend,
+                                     n_cables, optimal)
+        return func
+
+    return deco
+
+
+def _load_builtin_methods() -> None:
+    from . import methods  # noqa: F401  (registers the built-in methods)
+
+
+def available_methods() -> list[str]:
+    """Names of the registered allocation methods, in registration order."""
+    _load_builtin_methods()
+    return list(_REGISTRY)
+
+
+def method_info(name: str) -> MethodInfo:
+    """The :class:`MethodInfo` of a registered method (ValueError if unknown)."""
+    _load_builtin_methods()
+    if not isinstance(name, str):
+        raise TypeError(f"method must be a string, got {type(name).__name__}")
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        raise ValueError(
+            f"unknown allocation method {name!r}; valid methods: {', '.join(_REGISTRY)}"
+        ) from None
+
+
+get_method = method_info
+
+
+# ---------------------------------------------------------------------------- problem
+def _as_bounds(value: object, N: int, n: int, name: str, allow_inf: bool) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a number or an array of numbers") from None
+    if arr.ndim == 0 or arr.shape == (n,) or arr.shape == (N, n) or arr.shape == (1, n):
+        arr = np.broadcast_to(arr, (N, n))
+    else:
+        raise ValueError(f"{name} must be a scalar, shape ({n},) or ({N}, {n}); got {arr.shape}")
+    if np.any(np.isnan(arr)):
+        raise ValueError(f"{name} contains NaN")
+    if allow_inf:
+        if np.any(arr == -np.inf):
+            raise ValueError(f"{name} cannot be -inf")
+    elif not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    if np.any(arr < 0):
+        raise ValueError(f"{name} must be non-negative: cables can only pull (got {arr.min():g})")
+    return arr
+
+
+def build_problem(
+    anchors: np.ndarray, x: object, force: object, t_min: object = 0.0, t_max: object = np.inf
+) -> AllocationProblem:
+    """Validate the inputs and compute each pose's geometry once (lengths, ``S``).
+
+    A pose on an anchor raises :class:`~cddr_opt.SingularPoseError`; NaN poses, forces or bounds
+    and ``t_min > t_max`` raise ValueError.
+    """
+    X, single = as_poses(x)
+    N, n = X.shape[0], anchors.shape[0]
+    F = np.asarray(force, dtype=float) if not isinstance(force, (str, bytes)) else None
+    if F is None:
+        raise TypeError("force must be an array of numbers")
+    if F.shape == (2,):
+        F = np.broadcast_to(F, (N, 2))
+    elif F.ndim != 2 or F.shape[1] != 2 or F.shape[0] not in (1, N):
+        raise ValueError(f"force must have shape (2,) or ({N}, 2), got {F.shape}")
+    elif F.shape[0] == 1:
+        F = np.broadcast_to(F, (N, 2))
+    if not np.all(np.isfinite(F)):
+        raise ValueError("force must be finite, got NaN or infinity")
+    tmin = _as_bounds(t_min, N, n, "t_min", allow_inf=False)
+    tmax = _as_bounds(t_max, N, n, "t_max", allow_inf=True)
+    if np.any(tmin > tmax):
+        p, i = np.argwhere(tmin > tmax)[0]
+        raise ValueError(
+            f"t_min > t_max for cable {i + 1}: {tmin[p, i]:g} N > {tmax[p, i]:g} N"
+        )
+    d = X[:, None, :] - anchors[None, :, :]
+    L = np.hypot(d[..., 0], d[..., 1])
+    scale = float(np.max(np.abs(anchors))) or 1.0
+    if np.any(L <= 1e-12 * scale):
+        p, i = np.argwhere(L <= 1e-12 * scale)[0]
+        raise SingularPoseError(
+            f"pose {X[p].tolist()} is at anchor {i + 1}: cable {i + 1} has no direction"
+        )
+    S = -(d / L[..., None]).transpose(0, 2, 1)
+    return AllocationProblem(anchors, X, F, tmin, tmax, S, L, single)
+
+
+def verify_tensions(
+    problem: AllocationProblem, tensions: np.ndarray, tol: float = 1e-6
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Residual ``|S t - f|_2`` [N], bound violation [N], and whether both are within ``tol``.
+
+    The tolerance is relative to the force scale: ``tol * max(1, |f|, max finite bound)``.
+    """
+    r = np.einsum("pij,pj->pi", problem.S, tensions) - problem.force
+    res = np.hypot(r[:, 0], r[:, 1])
+    viol = np.maximum(problem.t_min - tensions, tensions - problem.t_max).max(axis=1)
+    viol = np.maximum(viol, 0.0)
+    bmax = np.where(np.isfinite(problem.t_max), problem.t_max, problem.t_min).max(axis=1)
+    scale = np.maximum(np.maximum(1.0, np.hypot(problem.force[:, 0], problem.force[:, 1])), bmax)
+    ok = (res <= tol * scale) & (viol <= tol * scale)
+    return res, viol, ok
+
+
+def allocate(
+    robot: Any,
+    x: object,
+    force: object,
+    method: str = "qp",
+    t_min: object = 0.0,
+    t_max: object = np.inf,
+    *,
+    verify_tol: float = 1e-6,
+    **options: Any,
+) -> Allocation:
+    """Cable tensions that exert ``force`` at poses ``x`` within ``[t_min, t_max]``.
+
+    Parameters
+    ----------
+    robot
+        A :class:`~cddr_opt.CableRobot` (or an ``(n, 2)`` anchor array).
+    x
+        Pose ``(2,)`` or batch ``(N, 2)`` [m].
+    force
+        Force on the environment ``f`` in ``S t = f`` (9), ``(2,)`` or ``(N, 2)`` [N].
+    method
+        A registered method (:func:`available_methods`): ``"paper"``, ``"pinv"``, ``"qp"``,
+        ``"lp"``, ``"linf"``, ``"cvxpy"``, ``"closed-form"``, ``"polygon"``, ...
+    t_min, t_max
+        Tension bounds [N]: scalars, ``(n,)`` or ``(N, n)``; ``t_max`` may be ``inf``.
+    verify_tol
+        Relative tolerance of the output check on ``|S t - f|`` and the bounds.
+    **options
+        Passed to the method (e.g. ``solver="clarabel"`` for ``"qp"``).
+
+    Returns
+    -------
+    Allocation
+        Unbatched fields for a single pose, arrays for a batch.
+    """
+    info = method_info(method)
+    anchors = getattr(robot, "anchors", None)
+    if anchors is None:
+        from .._validation import as_anchors
+
+        anchors = as_anchors(robot)
+    n = anchors.shape[0]
+    if info.n_cables is not None and n not in info.n_cables:
+        raise ValueError(
+            f"method {method!r} works for {' or '.join(map(str, info.n_cables))} cables; this "
+            f"robot has {n}"
+        )
+    if not (isinstance(verify_tol, (int, float)) and verify_tol > 0):
+        raise ValueError(f"verify_tol must be a positive number, got {verify_tol!r}")
+    problem = build_problem(anchors, x, force, t_min, t_max)
+    start = time.perf_counter()
+    out = info.solve(problem, **options)
+    elapsed = time.perf_counter() - start
+    return finalize(problem, out, info.name, elapsed, verify_tol)
+
+
+def finalize(
+    problem: AllocationProblem, out: MethodOutput, method: str, elapsed: float, verify_tol: float
+) -> Allocation:
+    """Check a method's output and package it as an :class:`Allocation`."""
+    T = np.array(out.tensions, dtype=float, copy=True)
+    status = np.array(out.status, dtype=np.int8, copy=True)
+    obj = np.array(out.objective, dtype=float, copy=True)
+    claimed = np.isin(status, _FEASIBLE_CODES)
+    finite = np.all(np.isfinite(T), axis=1)
+    res, viol, ok = verify_tensions(problem, np.where(finite[:, None], T, 0.0), verify_tol)
+    bad = claimed & ~(ok & finite)
+    status[bad] = UNVERIFIED
+    feasible = claimed & ~bad
+    T[~feasible] = np.nan
+    obj[~feasible] = np.nan
+    res = np.where(feasible, res, np.nan)
+    viol = np.where(feasible, viol, np.nan)
+    names = _STATUS_NAMES[status]
+    if problem.single:
+        return Allocation(T[0], bool(feasible[0]), STATUSES[status[0]], float(obj[0]),
+                          float(res[0]), float(viol[0]), method, out.backend, elapsed,
+                          dict(out.extras))
+    return Allocation(T, feasible, names, obj, res, viol, method, out.backend, elapsed,
+                      dict(out.extras))
+
+
+def warn_ignored(options: dict, method: str) -> None:
+    """Warn (stacklevel to the caller of allocate) about options a method does not use."""
+    if options:
+        warnings.warn(
+            f"method {method!r} ignores options: {', '.join(sorted(options))}",
+            RuntimeWarning,
+            stacklevel=4,
+        )
+
+
+def empty_output(problem: AllocationProblem, backend: str, code: int = FAILED) -> MethodOutput:
+    """An output with no answer anywhere (status ``code``) for methods to fill in."""
+    N, n = problem.n_poses, problem.n_cables
+    return MethodOutput(np.full((N, n), np.nan), np.full(N, code, dtype=np.int8),
+                        np.full(N, np.nan), backend)

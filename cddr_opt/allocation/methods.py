@@ -1,0 +1,6 @@
+"""Imports every built-in allocation method so that it registers itself.
+
+Registration order is the listing order of :func:`~cddr_opt.available_methods`.
+"""
+
+from . import paper, pinv  # noqa: F401

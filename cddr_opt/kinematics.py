@@ -1,0 +1,395 @@
+"""Position and velocity kinematics of a planar point-mass cable robot (paper section 3).
+
+Every function takes the anchors ``A`` as an ``(n, 2)`` array [m] and one pose ``x`` of shape
+``(2,)`` or a batch of shape ``(N, 2)`` [m], and returns arrays of the matching batch shape.
+All work is vectorised over the batch; there is no Python loop per pose.
+
+Conventions follow Williams & Gallina (2001): the cable angle ``theta_i`` (2) is the direction
+of the vector from anchor ``A_i`` to the end-effector, ``L_hat_i = (cos theta_i, sin theta_i)``,
+and the inverse Jacobian ``M`` (6) has rows ``L_hat_i^T`` so that ``L_dot = M x_dot``.
+"""
+
+from __future__ import annotations
+
+from itertools import combinations
+
+import numpy as np
+
+from ._validation import as_poses, as_vectors
+
+__all__ = [
+    "InconsistentLengthsError",
+    "SingularPoseError",
+    "adjacent_pairs",
+    "cable_angles",
+    "cable_lengths",
+    "cable_rates",
+    "cable_vectors",
+    "forward_kinematics",
+    "forward_kinematics_lsq",
+    "forward_velocity",
+    "inverse_jacobian",
+    "is_singular",
+    "pair_sines",
+    "singularity_measure",
+]
+
+#: Cable lengths below this fraction of the robot size count as "pose at an anchor".
+ANCHOR_TOL = 1e-12
+
+
+class SingularPoseError(ValueError):
+    """A pose where the requested quantity is not defined (at an anchor, or singular (7))."""
+
+
+class InconsistentLengthsError(ValueError):
+    """Cable lengths that no single end-effector position can produce."""
+
+
+def _scale(anchors: np.ndarray) -> float:
+    return float(np.max(np.linalg.norm(anchors - anchors.mean(axis=0), axis=1)))
+
+
+def _shape_out(arr: np.ndarray, single: bool) -> np.ndarray:
+    return arr[0] if single else arr
+
+
+def cable_vectors(anchors: np.ndarray, x: object) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Vectors ``x - A_i`` [m] and lengths ``L_i`` [m] for a batch of poses.
+
+    Returns ``(d, L, single)`` with ``d`` of shape ``(N, n, 2)`` and ``L`` of shape ``(N, n)``.
+    Raises :class:`SingularPoseError` when a pose sits on an anchor (zero cable length), where the
+    cable direction (2) is undefined.
+    """
+    X, single = as_poses(x)
+    d = X[:, None, :] - anchors[None, :, :]
+    L = np.hypot(d[..., 0], d[..., 1])
+    tiny = L <= ANCHOR_TOL * max(_scale(anchors), 1.0)
+    if np.any(tiny):
+        p, i = np.argwhere(tiny)[0]
+        where = "" if single else f" (pose {p})"
+        raise SingularPoseError(
+            f"pose {X[p].tolist()}{where} is at anchor {i + 1}: cable {i + 1} has zero length "
+            "and no direction"
+        )
+    return d, L, single
+
+
+def cable_lengths(anchors: np.ndarray, x: object) -> np.ndarray:
+    """Inverse position kinematics (1): cable lengths ``L_i = |x - A_i|`` [m].
+
+    Returns shape ``(n,)`` for one pose or ``(N, n)`` for a batch. A pose exactly at an anchor is
+    allowed here (length 0); directions are not needed.
+    """
+    X, single = as_poses(x)
+    d = X[:, None, :] - anchors[None, :, :]
+    return _shape_out(np.hypot(d[..., 0], d[..., 1]), single)
+
+
+def cable_angles(anchors: np.ndarray, x: object) -> np.ndarray:
+    """Cable angles (2) in ``[0, 2*pi)`` [rad], using the quadrant-correct arctangent."""
+    d, _, single = cable_vectors(anchors, x)
+    theta = np.mod(np.arctan2(d[..., 1], d[..., 0]), 2.0 * np.pi)
+    # mod can return exactly 2*pi for tiny negative angles
+    theta[theta >= 2.0 * np.pi] = 0.0
+    return _shape_out(theta, single)
+
+
+def inverse_jacobian(anchors: np.ndarray, x: object) -> np.ndarray:
+    """Inverse velocity Jacobian ``M`` (6), rows ``(cos theta_i, sin theta_i)`` [-].
+
+    Shape ``(n, 2)`` or ``(N, n, 2)``. ``L_dot = M x_dot``.
+    """
+    d, L, single = cable_vectors(anchors, x)
+    return _shape_out(d / L[..., None], single)
+
+
+def cable_rates(anchors: np.ndarray, x: object, x_dot: object) -> np.ndarray:
+    """Cable rates ``L_dot = M x_dot`` (6) [m/s] for end-effector velocity ``x_dot`` [m/s]."""
+    d, L, single = cable_vectors(anchors, x)
+    V = as_vectors(x_dot, d.shape[0], 2, "x_dot")
+    M = d / L[..., None]
+    return _shape_out(np.einsum("pij,pj->pi", M, V), single)
+
+
+def pair_sines(anchors: np.ndarray, x: object) -> np.ndarray:
+    """``sin(theta_k - theta_j)`` for every cable pair: shape ``(n, n)`` or ``(N, n, n)``.
+
+    Entry ``[j, k]`` is the determinant of the 2x2 submatrix of ``M`` built from rows ``j`` and
+    ``k`` (the quantities of (7)); it vanishes when cables ``j`` and ``k`` are collinear.
+    """
+    M = inverse_jacobian(anchors, x)
+    Mb = M[None] if M.ndim == 2 else M
+    out = Mb[:, :, None, 0] * Mb[:, None, :, 1] - Mb[:, :, None, 1] * Mb[:, None, :, 0]
+    return out[0] if M.ndim == 2 else out
+
+
+def adjacent_pairs(n: int) -> list[tuple[int, int]]:
+    """Pairs of cables with neighbouring anchors ``(0, 1), (1, 2), ..., (n-1, 0)`` (0-based).
+
+    For anchors numbered around a convex polygon these are its edges, where the singularities (7)
+    of the paper's robots lie. For ``n = 2`` the single pair ``(0, 1)``; for ``n = 3`` all pairs.
+    """
+    if n == 2:
+        return [(0, 1)]
+    return [(i, (i + 1) % n) for i in range(n)]
+
+
+def _check_pairs(pairs: object, n: int) -> list[tuple[int, int]]:
+    if pairs == "all":
+        return list(combinations(range(n), 2))
+    out = []
+    for pair in pairs:  # type: ignore[union-attr]
+        j, k = (int(v) for v in pair)
+        if not (0 <= j < n and 0 <= k < n) or j == k:
+            raise ValueError(f"cable pair {pair!r} is not two distinct cables in 0..{n - 1}")
+        out.append((j, k))
+    if not out:
+        raise ValueError("at least one cable pair is needed")
+    return out
+
+
+def singularity_measure(
+    anchors: np.ndarray, x: object, pairs: object = None
+) -> np.ndarray | float:
+    """Continuous distance to the singularities (7): ``min |sin(theta_k - theta_j)|`` [-].
+
+    Parameters
+    ----------
+    anchors, x
+        Robot anchors ``(n, 2)`` and pose(s) ``(2,)`` or ``(N, 2)``.
+    pairs
+        Cable pairs (0-based) that matter. Default: :func:`adjacent_pairs`, the edges of the base
+        polygon, so the measure is zero exactly on the polygon's edges (paper section 3.2). Pass
+        ``"all"`` for every pair, or a list such as ``[(0, 1)]`` for the forward-velocity pair.
+
+    Returns
+    -------
+    float or ndarray
+        A value in ``[0, 1]``; 0 means two of the listed cables are collinear.
+    """
+    n = anchors.shape[0]
+    pl = adjacent_pairs(n) if pairs is None else _check_pairs(pairs, n)
+    s = pair_sines(anchors, x)
+    j, k = np.array(pl).T
+    vals = np.abs(s[..., j, k]).min(axis=-1)
+    return float(vals) if np.ndim(vals) == 0 else vals
+
+
+def is_singular(
+    anchors: np.ndarray, x: object, pairs: object = None, tol: float = 1e-9
+) -> np.ndarray | bool:
+    """True where :func:`singularity_measure` is at most ``tol``."""
+    m = singularity_measure(anchors, x, pairs)
+    return bool(m <= tol) if np.ndim(m) == 0 else m <= tol
+
+
+def _inside_convex_hull(anchors: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """Strict-or-boundary membership of points ``P`` ``(N, 2)`` in the convex hull of anchors."""
+    from scipy.spatial import ConvexHull
+
+    hull = ConvexHull(anchors)
+    eq = hull.equations  # a x + b y + c <= 0 inside
+    return np.all(P @ eq[:, :2].T + eq[:, 2] <= 1e-9 * max(_scale(anchors), 1.0), axis=1)
+
+
+def forward_kinematics(
+    anchors: np.ndarray,
+    lengths: object,
+    pair: tuple[int, int] = (0, 1),
+    tol: float = 1e-6,
+    return_residual: bool = False,
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """Forward position kinematics: the two-circle solution (3) for any two anchors.
+
+    The circles of radius ``L_j`` about ``A_j`` and ``L_k`` about ``A_k`` meet in two mirror
+    points about the line ``A_j A_k``. For ``n >= 3`` the root kept is the one that best matches
+    the remaining cables; when both match equally it is the one inside the anchor polygon (the
+    paper's positive root of (3)). For ``n = 2`` the root to the left of ``A_j -> A_k`` is kept,
+    which is inside the polygon for counterclockwise numbering. Then the consistency check (1)
+    runs on the remaining cables.
+
+    Parameters
+    ----------
+    anchors
+        ``(n, 2)`` anchor points [m].
+    lengths
+        Cable lengths [m], shape ``(n,)`` or ``(N, n)``.
+    pair
+        The two cables (0-based) whose circles are intersected; default cables 1 and 2.
+    tol
+        Largest allowed mismatch [m] of any remaining cable length (and of non-intersecting
+        circles) before :class:`InconsistentLengthsError` is raised.
+    return_residual
+        Also return the per-cable length mismatch ``|x - A_i| - L_i`` [m].
+
+    Raises
+    ------
+    InconsistentLengthsError
+        If the two circles do not meet, or a remaining cable disagrees by more than ``tol``; the
+        message names the worst cable (1-based) and pose.
+    """
+    n = anchors.shape[0]
+    Lin = np.asarray(lengths, dtype=float)
+    single = Lin.ndim == 1
+    Lb = np.atleast_2d(Lin)
+    if Lb.ndim != 2 or Lb.shape[1] != n:
+        raise ValueError(f"lengths must have shape ({n},) or (N, {n}), got {Lin.shape}")
+    if not np.all(np.isfinite(Lb)) or np.any(Lb < 0):
+        raise ValueError("cable lengths must be finite and non-negative")
+    (j, k), = _check_pairs([pair], n)
+    Aj, Ak = anchors[j], anchors[k]
+    e = Ak - Aj
+    dist = float(np.hypot(*e))
+    e = e / dist
+    perp = np.array([-e[1], e[0]])
+    Lj, Lk = Lb[:, j], Lb[:, k]
+    a = (dist**2 + Lj**2 - Lk**2) / (2.0 * dist)  # along A_j -> A_k, eq. (3) for x
+    h2 = Lj**2 - a**2
+    gap = np.sqrt(np.maximum(-h2, 0.0))  # how far the circles are from meeting [m]
+    if np.any(gap > tol):
+        p = int(np.argmax(gap))
+        where = "" if single else f" (pose {p})"
+        raise InconsistentLengthsError(
+            f"cable lengths{where}: the circles of cables {j + 1} and {k + 1} do not intersect "
+            f"(miss by {gap[p]:.3g} m)"
+        )
+    h = np.sqrt(np.maximum(h2, 0.0))
+    base = Aj + a[:, None] * e
+    plus = base + h[:, None] * perp
+    minus = base - h[:, None] * perp
+    others = [i for i in range(n) if i not in (j, k)]
+    if others:
+        def mismatch(P: np.ndarray) -> np.ndarray:
+            return np.abs(cable_lengths(anchors, P)[:, others] - Lb[:, others]).max(axis=1)
+
+        rp, rm = mismatch(plus), mismatch(minus)
+        tie = np.abs(rp - rm) <= 1e-12 * max(_scale(anchors), 1.0)
+        in_plus = _inside_convex_hull(anchors, plus)
+        choose_plus = np.where(tie, in_plus, rp <= rm)
+    else:
+        choose_plus = np.ones(Lb.shape[0], dtype=bool)
+    X = np.where(choose_plus[:, None], plus, minus)
+    residual = cable_lengths(anchors, X) - Lb
+    worst = np.abs(residual)
+    if others and np.any(worst > tol):
+        p, i = np.unravel_index(int(np.argmax(worst)), worst.shape)
+        where = "" if single else f" pose {p},"
+        raise InconsistentLengthsError(
+            f"inconsistent cable lengths:{where} cable {i + 1} is {Lb[p, i]:.6g} m but the "
+            f"position from cables {j + 1} and {k + 1} needs {Lb[p, i] + residual[p, i]:.6g} m "
+            f"(mismatch {residual[p, i]:.3g} m > tol {tol:g} m)"
+        )
+    X = _shape_out(X, single)
+    if return_residual:
+        return X, _shape_out(residual, single)
+    return X
+
+
+def forward_kinematics_lsq(
+    anchors: np.ndarray, lengths: object, iterations: int = 8
+) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares position from all ``n`` (possibly noisy) cable lengths.
+
+    Minimises ``sum_i (|x - A_i| - L_i)^2``: a linear least-squares start from the differences of
+    the circle equations, then a fixed number of vectorised Gauss-Newton steps (bounded work).
+
+    Returns
+    -------
+    x : ndarray
+        Position(s) [m], ``(2,)`` or ``(N, 2)``.
+    rms : ndarray or float
+        Root-mean-square length residual [m] at the solution.
+    """
+    n = anchors.shape[0]
+    if n < 3:
+        raise ValueError("least-squares forward kinematics needs n >= 3 cables")
+    Lin = np.asarray(lengths, dtype=float)
+    single = Lin.ndim == 1
+    Lb = np.atleast_2d(Lin)
+    if Lb.shape[1] != n or Lb.ndim != 2:
+        raise ValueError(f"lengths must have shape ({n},) or (N, {n}), got {Lin.shape}")
+    if not np.all(np.isfinite(Lb)) or np.any(Lb < 0):
+        raise ValueError("cable lengths must be finite and non-negative")
+    A0 = anchors[0]
+    G = 2.0 * (anchors[1:] - A0)  # (n-1, 2)
+    rhs = (Lb[:, :1] ** 2 - Lb[:, 1:] ** 2) + (anchors[1:] ** 2).sum(1) - (A0**2).sum()
+    X = np.linalg.lstsq(G, rhs.T, rcond=None)[0].T  # (N, 2)
+    for _ in range(iterations):
+        d = X[:, None, :] - anchors[None]
+        Lc = np.maximum(np.hypot(d[..., 0], d[..., 1]), 1e-300)
+        J = d / Lc[..., None]  # (N, n, 2)
+        r = Lc - Lb
+        JtJ = np.einsum("pki,pkj->pij", J, J)
+        Jtr = np.einsum("pki,pk->pi", J, r)
+        X = X - np.linalg.solve(JtJ, Jtr[..., None])[..., 0]
+    rms = np.sqrt(np.mean((cable_lengths(anchors, X) - Lb) ** 2, axis=1))
+    return _shape_out(X, single), (float(rms[0]) if single else rms)
+
+
+def forward_velocity(
+    anchors: np.ndarray,
+    x: object,
+    L_dot: object,
+    method: str = "pair",
+    pair: tuple[int, int] = (0, 1),
+    tol: float = 1e-9,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Forward velocity kinematics: ``x_dot`` [m/s] from cable rates ``L_dot`` [m/s].
+
+    Parameters
+    ----------
+    method
+        ``"pair"``: solve the square system ``M_jk x_dot = L_dot_jk`` of two cables (paper
+        section 3.2, choice 1). ``"pinv"``: the Moore-Penrose solution ``M^# L_dot`` (choice 2).
+    pair
+        The two cables (0-based) of the ``"pair"`` method.
+    tol
+        Singularity threshold on ``|sin(theta_k - theta_j)|`` (7) (pair) or on the smallest
+        singular value of ``M`` (pinv).
+
+    Returns
+    -------
+    x_dot : ndarray
+        ``(2,)`` or ``(N, 2)``.
+    residual : ndarray
+        ``M x_dot - L_dot`` [m/s], the consistency check on all ``n`` rows (zero on the pair).
+
+    Raises
+    ------
+    SingularPoseError
+        At a singular pose (7) of the chosen pair, or where ``M`` has rank < 2.
+    """
+    d, L, single = cable_vectors(anchors, x)
+    n = anchors.shape[0]
+    M = d / L[..., None]
+    R = as_vectors(L_dot, M.shape[0], n, "L_dot")
+    if method == "pair":
+        (j, k), = _check_pairs([pair], n)
+        sub = M[:, [j, k], :]
+        det = sub[:, 0, 0] * sub[:, 1, 1] - sub[:, 0, 1] * sub[:, 1, 0]
+        bad = np.abs(det) <= tol
+        if np.any(bad):
+            p = int(np.argmax(bad))
+            raise SingularPoseError(
+                f"forward velocity is singular (7) at pose {p}: cables {j + 1} and {k + 1} are "
+                f"collinear (|sin(theta_{k + 1} - theta_{j + 1})| = {abs(det[p]):.2e})"
+            )
+        rj, rk = R[:, j], R[:, k]
+        V = np.stack(
+            [(sub[:, 1, 1] * rj - sub[:, 0, 1] * rk) / det,
+             (sub[:, 0, 0] * rk - sub[:, 1, 0] * rj) / det],
+            axis=1,
+        )
+    elif method == "pinv":
+        sv = np.linalg.svd(M, compute_uv=False)
+        bad = sv[:, -1] <= tol
+        if np.any(bad):
+            p = int(np.argmax(bad))
+            raise SingularPoseError(f"M has rank < 2 at pose {p}: all cables are parallel")
+        MtM = np.einsum("pki,pkj->pij", M, M)
+        V = np.linalg.solve(MtM, np.einsum("pki,pk->pi", M, R)[..., None])[..., 0]
+    else:
+        raise ValueError(f"unknown forward velocity method {method!r}; use 'pair' or 'pinv'")
+    residual = np.einsum("pij,pj->pi", M, V) - R
+    return _shape_out(V, single), _shape_out(residual, single)

@@ -1,0 +1,191 @@
+"""Statics of a planar point-mass cable robot (paper section 4).
+
+The statics equations (8)-(9) are ``S t = f`` with the structure matrix
+``S = [-L_hat_1 ... -L_hat_n]`` (2 x n) and cable tensions ``t`` [N]; ``f`` [N] is the force the
+end-effector exerts on the environment. ``S = -M^T`` with ``M`` the inverse Jacobian (6).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .kinematics import cable_vectors
+
+__all__ = [
+    "SQUARE_SECTOR_PAIRS",
+    "in_statics_workspace",
+    "kernel_sign_test",
+    "kernel_vector",
+    "max_direction_gap",
+    "null_space",
+    "pair_null_basis",
+    "sector_basis",
+    "square_sector",
+    "structure_matrix",
+]
+
+
+def _out(arr: np.ndarray, single: bool):
+    return arr[0] if single else arr
+
+
+def structure_matrix(anchors: np.ndarray, x: object) -> np.ndarray:
+    """Structure matrix ``S`` (9): columns ``-L_hat_i`` [-], shape ``(2, n)`` or ``(N, 2, n)``."""
+    d, L, single = cable_vectors(anchors, x)
+    S = -np.swapaxes(d / L[..., None], -1, -2)
+    return _out(S, single)
+
+
+def null_space(anchors: np.ndarray, x: object) -> np.ndarray:
+    """Orthonormal basis of the null space of ``S`` (10), shape ``(n, n-2)`` or ``(N, n, n-2)``.
+
+    Computed by a batched SVD. Where ``S`` has full rank 2 (every pose not on a line through all
+    anchors) the basis has ``n - 2`` columns: the degree of actuation redundancy.
+    """
+    S = structure_matrix(anchors, x)
+    Sb = S[None] if S.ndim == 2 else S
+    n = Sb.shape[-1]
+    if n <= 2:
+        raise ValueError("a robot with 2 cables has no redundancy: the null space is empty")
+    _, _, vh = np.linalg.svd(Sb, full_matrices=True)
+    N = np.swapaxes(vh[:, 2:, :], -1, -2)
+    return N[0] if S.ndim == 2 else N
+
+
+def kernel_vector(anchors: np.ndarray, x: object) -> np.ndarray:
+    """Kernel vector (12) for one degree of redundancy (``n = 3``), ``n_i = (-1)^(i+1) |S_i|``.
+
+    ``|S_i|`` is the determinant of ``S`` with column ``i`` removed; for the 3-cable robot this
+    is ``(sin(theta_3 - theta_2), sin(theta_1 - theta_3), sin(theta_2 - theta_1))``. Shape
+    ``(3,)`` or ``(N, 3)``; not normalised.
+    """
+    if anchors.shape[0] != 3:
+        raise ValueError(
+            f"kernel_vector (12) is for one degree of redundancy (3 cables), got {anchors.shape[0]}"
+            "; use null_space for any n"
+        )
+    S = structure_matrix(anchors, x)
+    Sb = S[None] if S.ndim == 2 else S
+    cols = [(1, 2), (0, 2), (0, 1)]
+    out = np.empty(Sb.shape[:1] + (3,))
+    for i, (a, b) in enumerate(cols):
+        det = Sb[:, 0, a] * Sb[:, 1, b] - Sb[:, 0, b] * Sb[:, 1, a]
+        out[:, i] = (-1) ** i * det
+    return out[0] if S.ndim == 2 else out
+
+
+def kernel_sign_test(anchors: np.ndarray, x: object, tol: float = 1e-12):
+    """Statics-workspace test (11)-(12) for 3 cables: all ``n_i > tol`` or all ``n_i < -tol``.
+
+    A strict inequality: a zero component (a pose on an edge) fails the test (section 4.2.1).
+    """
+    N = kernel_vector(anchors, x)
+    pos = np.all(N > tol, axis=-1)
+    neg = np.all(N < -tol, axis=-1)
+    res = pos | neg
+    return bool(res) if np.ndim(res) == 0 else res
+
+
+def max_direction_gap(anchors: np.ndarray, x: object) -> np.ndarray | float:
+    """Largest angular gap [rad] between consecutive cable pull directions ``-L_hat_i``.
+
+    The pull directions positively span the plane (every force is reachable with strictly
+    positive tensions) if and only if this gap is strictly less than ``pi``.
+    """
+    d, _, single = cable_vectors(anchors, x)
+    ang = np.sort(np.arctan2(-d[..., 1], -d[..., 0]), axis=-1)
+    gaps = np.diff(ang, axis=-1)
+    wrap = ang[..., :1] + 2.0 * np.pi - ang[..., -1:]
+    g = np.concatenate([gaps, wrap], axis=-1).max(axis=-1)
+    return float(g[0]) if single else g
+
+
+def in_statics_workspace(anchors: np.ndarray, x: object, tol: float = 1e-9):
+    """Whether every planar force is reachable with strictly positive tensions (section 4).
+
+    The general test for any ``n``: the cable pull directions positively span the plane, i.e. no
+    angular gap between them reaches ``pi - tol`` (:func:`max_direction_gap`). For 3 cables this
+    is equivalent to the kernel-sign test (11)-(12) (:func:`kernel_sign_test`). A pose on an
+    anchor raises :class:`~cddr_opt.kinematics.SingularPoseError`.
+
+    Returns a bool for one pose, a bool array ``(N,)`` for a batch.
+    """
+    g = max_direction_gap(anchors, x)
+    res = np.asarray(g) < np.pi - tol
+    return bool(res) if res.ndim == 0 else res
+
+
+def pair_null_basis(anchors: np.ndarray, x: object, pair: tuple[int, int]) -> np.ndarray:
+    """Null-space basis built on a cable pair by Cramer's rule, as in (15)-(18).
+
+    For each cable ``f`` outside ``pair = (j, k)`` the basis vector has ``t_f = 1``, zero on the
+    other free cables, and on the pair the solution of ``S_jk (t_j, t_k) = -S_f``:
+    ``t_j = sin(theta_f - theta_k) / sin(theta_k - theta_j)``,
+    ``t_k = sin(theta_j - theta_f) / sin(theta_k - theta_j)``.
+    Columns are ordered by the free cable index; shape ``(n, n-2)`` or ``(N, n, n-2)``.
+    """
+    d, L, single = cable_vectors(anchors, x)
+    u = d / L[..., None]
+    n = u.shape[1]
+    j, k = pair
+    if not (0 <= j < n and 0 <= k < n) or j == k:
+        raise ValueError(f"pair {pair!r} is not two distinct cables in 0..{n - 1}")
+
+    def sin_diff(a, b):  # sin(theta_a - theta_b)
+        return u[:, a, 1] * u[:, b, 0] - u[:, a, 0] * u[:, b, 1]
+
+    den = sin_diff(k, j)
+    if np.any(np.abs(den) <= 1e-14):
+        raise ValueError(f"cables {j + 1} and {k + 1} are collinear: the pair basis is singular")
+    free = [i for i in range(n) if i not in (j, k)]
+    B = np.zeros((u.shape[0], n, len(free)))
+    for c, f in enumerate(free):
+        B[:, f, c] = 1.0
+        B[:, j, c] = sin_diff(f, k) / den
+        B[:, k, c] = sin_diff(j, f) / den
+    return _out(B, single)
+
+
+#: Cable pairs (0-based) spanning the square's sectors I-IV (Fig. 4): the sector's base edge.
+SQUARE_SECTOR_PAIRS = {1: (0, 1), 2: (1, 2), 3: (2, 3), 4: (3, 0)}
+#: Free cables (0-based) of the paper's vectors ``(N, M)`` in (15)-(18).
+_SECTOR_FREE = {1: (3, 2), 2: (3, 0), 3: (1, 0), 4: (2, 1)}
+
+
+def square_sector(anchors: np.ndarray, x: object):
+    """Sector number 1-4 (Fig. 4) of poses in a square robot numbered as in Fig. 2.
+
+    The sectors are the four triangles cut by the diagonals: I at the base edge ``A_1 A_2``, II at
+    ``A_2 A_3``, III at ``A_3 A_4`` and IV at ``A_4 A_1``. A pose on a diagonal goes to the sector
+    that follows counterclockwise.
+    """
+    if anchors.shape[0] != 4:
+        raise ValueError("square sectors are defined for 4-cable robots")
+    from ._validation import as_poses
+
+    X, single = as_poses(x)
+    c = anchors.mean(axis=0)
+    mid = 0.5 * (anchors + np.roll(anchors, -1, axis=0)) - c  # edge midpoints
+    ang = np.arctan2(X[:, 1] - c[1], X[:, 0] - c[0])
+    mid_ang = np.arctan2(mid[:, 1], mid[:, 0])
+    diff = np.abs(np.angle(np.exp(1j * (ang[:, None] - mid_ang[None]))))
+    sec = np.argmin(diff - 1e-12 * np.arange(4), axis=1) + 1
+    return int(sec[0]) if single else sec
+
+
+def sector_basis(anchors: np.ndarray, x: object, sector: int) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's null-space basis ``(N, M)`` (15)-(18) of the 4-cable robot in a sector 1-4.
+
+    (15) is given in the paper; (16)-(18) follow the same pattern (Cramer's rule on the two
+    cables of the sector's base edge). Inside its sector both vectors are non-negative, which is
+    the paper's proof that the whole square is the statics workspace.
+    """
+    if anchors.shape[0] != 4:
+        raise ValueError("sector bases (15)-(18) are for the 4-cable robot")
+    if sector not in SQUARE_SECTOR_PAIRS:
+        raise ValueError(f"sector must be 1, 2, 3 or 4, got {sector!r}")
+    B = pair_null_basis(anchors, x, SQUARE_SECTOR_PAIRS[sector])
+    j, k = SQUARE_SECTOR_PAIRS[sector]
+    free = [i for i in range(4) if i not in (j, k)]
+    fN, fM = _SECTOR_FREE[sector]
+    return B[..., free.index(fN)], B[..., free.index(fM)]
