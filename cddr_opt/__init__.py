@@ -4,12 +4,30 @@ The model follows Williams & Gallina, "Planar Cable-Direct-Driven Robots, Part I
 and Statics" (ASME DETC 2001); equation numbers in docstrings are the paper's.
 """
 
+from .allocation import (
+    Allocation,
+    AllocationProblem,
+    MethodOutput,
+    Status,
+    allocate,
+    available_methods,
+    method_info,
+    register_method,
+)
 from .kinematics import InconsistentLengthsError, SingularPoseError
 from .robot import PAPER_SQUARE_SIDE, PAPER_TRIANGLE_SIDE, CableRobot
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "Allocation",
+    "AllocationProblem",
+    "MethodOutput",
+    "Status",
+    "allocate",
+    "available_methods",
+    "method_info",
+    "register_method",
     "PAPER_SQUARE_SIDE",
     "PAPER_TRIANGLE_SIDE",
     "CableRobot",
