@@ -1,0 +1,1 @@
+"""The ``cddr-bench`` command line: subcommands ``paper``, ``methods`` and ``workspace``."""

@@ -1,0 +1,80 @@
+"""``cddr-bench``: the toolkit's command line.
+
+Each subcommand lives in its own module of :mod:`cddr_opt.bench` exposing ``HELP`` (one line),
+``add_arguments(parser)`` and ``run(args) -> Report``. This module wires them together, renders
+the report in the chosen format, and turns user errors into one clear line and a non-zero exit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from pathlib import Path
+
+from .report import FORMATS
+
+__all__ = ["SUBCOMMANDS", "build_parser", "main"]
+
+#: Subcommand name -> module in cddr_opt.bench.
+SUBCOMMANDS = {"paper": "paper", "methods": "methods", "workspace": "workspace"}
+
+
+class CliError(Exception):
+    """A user error: printed as one line, exit status 2."""
+
+
+def _add_common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--format", choices=FORMATS, default="markdown",
+                   help="output format (default: markdown, printed)")
+    p.add_argument("--out", type=Path, default=None, metavar="FILE",
+                   help="write the report to FILE instead of standard output")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="cddr-bench",
+        description="Benchmarks of planar cable-direct-driven robots (Williams & Gallina 2001 "
+        "and beyond): the paper's 3- vs 4-cable study, tension-allocation methods compared, "
+        "and workspace maps.",
+    )
+    from .. import __version__
+
+    parser.add_argument("--version", action="version", version=f"cddr-opt {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, modname in SUBCOMMANDS.items():
+        mod = importlib.import_module(f"{__package__}.{modname}")
+        p = sub.add_parser(name, help=mod.HELP, description=mod.__doc__,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+        mod.add_arguments(p)
+        _add_common(p)
+        p.set_defaults(_module=mod)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        report = args._module.run(args)
+        text = report.render(args.format)
+        if args.out is not None:
+            args.out.parent.mkdir(parents=True, exist_ok=True)
+            args.out.write_text(text, encoding="utf-8")
+            print(f"cddr-bench {args.command}: wrote {args.out}", file=sys.stderr)
+        else:
+            sys.stdout.write(text)
+    except (CliError, ValueError, TypeError, OSError) as exc:
+        print(f"cddr-bench {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"cddr-bench {args.command}: interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
