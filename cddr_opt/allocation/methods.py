@@ -3,4 +3,4 @@
 Registration order is the listing order of :func:`~cddr_opt.available_methods`.
 """
 
-from . import paper, pinv  # noqa: F401
+from . import optimise, paper, pinv  # noqa: F401

@@ -1,0 +1,479 @@
+"""Optimisation-based allocation: ``qp``, ``lp``, ``linf`` and ``cvxpy``.
+
+Each method accepts ``solver=``: ``"batch"`` (the exact vectorised kernels of
+:mod:`cddr_opt.allocation.batch`, the default where available) or a per-pose backend:
+
+* ``qp``: every installed qpsolvers backend (``"osqp"``, ``"clarabel"``, ``"daqp"``, ``"proxqp"``,
+  ``"quadprog"``, ``"highs"``, ``"scs"``, ...) and ``"cvxpy"``;
+* ``lp`` and ``linf``: ``"highs"`` (highspy's simplex) and ``"cvxpy"`` (Clarabel);
+* ``cvxpy``: any cvxpy solver (``cvxpy_solver=``, default Clarabel).
+
+Per-pose backends loop over the poses in Python: they are the references and the baselines
+that the batch kernels are measured against, not the fast path. Their tolerances are set tight
+(:data:`TIGHT_QP_OPTIONS`) so every backend agrees with the exact optimum to about 1e-6 N or
+better; user options override them. A backend that reports no solution is classified with the
+exact planar feasibility test: ``infeasible`` if no tensions exist, ``solver failed`` otherwise.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from .core import (
+    FAILED,
+    INFEASIBLE,
+    OPTIMAL,
+    UNBOUNDED,
+    AllocationProblem,
+    MethodOutput,
+    backend_installed,
+    register_method,
+    warn_ignored,
+)
+
+__all__ = [
+    "QP_BACKENDS",
+    "TIGHT_QP_OPTIONS",
+    "exact_feasible",
+    "solve_cvxpy",
+    "solve_linf",
+    "solve_lp",
+    "solve_qp",
+]
+
+#: Tolerances of each qpsolvers backend, chosen so that answers match the exact optimum.
+TIGHT_QP_OPTIONS: dict[str, dict[str, Any]] = {
+    "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200000},
+    "clarabel": {"tol_gap_abs": 1e-11, "tol_gap_rel": 1e-11, "tol_feas": 1e-11},
+    "daqp": {"primal_tol": 1e-10, "dual_tol": 1e-10},
+    "proxqp": {"eps_abs": 1e-11, "eps_rel": 0.0},
+    "quadprog": {},
+    "highs": {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
+    "scs": {"eps_abs": 1e-11, "eps_rel": 1e-11, "max_iters": 200000},
+    "piqp": {"eps_abs": 1e-11, "eps_rel": 1e-11},
+    "ecos": {"abstol": 1e-11, "reltol": 1e-11, "feastol": 1e-11},
+    "cvxopt": {"abstol": 1e-11, "reltol": 1e-11, "feastol": 1e-11},
+    "qpalm": {"eps_abs": 1e-11, "eps_rel": 1e-11},
+    "qpoases": {},
+    "gurobi": {},
+    "mosek": {},
+}
+QP_BACKENDS: tuple[str, ...] = ("batch", *TIGHT_QP_OPTIONS, "cvxpy")
+LP_BACKENDS: tuple[str, ...] = ("batch", "highs", "cvxpy")
+
+_INSTALL_HINT = {
+    "cvxpy": "pip install cvxpy clarabel",
+    "highs": "pip install highspy",
+    "proxqp": "pip install proxsuite",
+}
+
+
+def _check_backend(name: object, valid: tuple[str, ...], method: str) -> str:
+    if not isinstance(name, str) or name not in valid:
+        raise ValueError(f"unknown solver {name!r} for method {method!r}; valid: {', '.join(valid)}")
+    if name == "batch":
+        return name
+    installed = backend_installed(name)
+    if installed and name in TIGHT_QP_OPTIONS and method == "qp":
+        import qpsolvers
+
+        installed = name in qpsolvers.available_solvers
+    if not installed:
+        hint = _INSTALL_HINT.get(name, f"pip install qpsolvers[{name}]")
+        raise ValueError(f"solver {name!r} is not installed ({hint})")
+    return name
+
+
+def exact_feasible(problem: AllocationProblem) -> np.ndarray:
+    """Exact planar feasibility of ``S t = f, t_min <= t <= t_max`` for every pose (N,)."""
+    from .batch import feasible
+
+    return feasible(problem.S, problem.force, problem.t_min, problem.t_max)
+
+
+def _classify_failures(problem: AllocationProblem, status: np.ndarray) -> None:
+    """Turn ``FAILED`` into ``INFEASIBLE`` where the exact test says no tensions exist."""
+    failed = status == FAILED
+    if np.any(failed):
+        feas = exact_feasible(problem.subset(failed))
+        idx = np.flatnonzero(failed)
+        status[idx[~feas]] = INFEASIBLE
+
+
+def _per_pose_loop(
+    problem: AllocationProblem, solve_one: Callable[[int], np.ndarray | None]
+) -> tuple[np.ndarray, np.ndarray]:
+    N, n = problem.n_poses, problem.n_cables
+    T = np.full((N, n), np.nan)
+    status = np.full(N, FAILED, dtype=np.int8)
+    for p in range(N):
+        t = solve_one(p)
+        if t is not None and np.all(np.isfinite(t)):
+            T[p] = t
+            status[p] = OPTIMAL
+    _classify_failures(problem, status)
+    return T, status
+
+
+def _weights_and_ref(
+    problem: AllocationProblem, weights: object, t_ref: object
+) -> tuple[np.ndarray, np.ndarray]:
+    N, n = problem.n_poses, problem.n_cables
+
+    def as_field(v: object, default: float, name: str) -> np.ndarray:
+        arr = np.asarray(default if v is None else v, dtype=float)
+        try:
+            arr = np.broadcast_to(arr, (N, n))
+        except ValueError:
+            raise ValueError(f"{name} must be a scalar, ({n},) or ({N}, {n})") from None
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name} must be finite")
+        return arr
+
+    w = as_field(weights, 1.0, "weights")
+    if np.any(w <= 0):
+        raise ValueError("weights must be strictly positive")
+    return w, as_field(t_ref, 0.0, "t_ref")
+
+
+# ---------------------------------------------------------------------------- qp
+@register_method(
+    "qp",
+    description="Minimise ||W (t - t_ref)||^2 subject to S t = f and t_min <= t <= t_max "
+    "(exact batch kernel, or any qpsolvers backend / cvxpy per pose).",
+    backends=QP_BACKENDS,
+    default_backend="batch",
+)
+def solve_qp(
+    problem: AllocationProblem,
+    solver: str = "batch",
+    weights: object = None,
+    t_ref: object = None,
+    solver_options: dict | None = None,
+    **options: Any,
+) -> MethodOutput:
+    """Bounded weighted minimum 2-norm tensions.
+
+    Parameters
+    ----------
+    solver
+        ``"batch"`` (exact, vectorised; default), a qpsolvers backend name, or ``"cvxpy"``.
+    weights
+        Positive diagonal of ``W``: scalar, ``(n,)`` or ``(N, n)``. Default 1.
+    t_ref
+        Reference tensions [N] (e.g. a mid-range value for a stiffer, more central solution).
+    solver_options
+        Native options passed to the backend, overriding :data:`TIGHT_QP_OPTIONS`.
+    """
+    warn_ignored(options, "qp")
+    solver = _check_backend(solver, QP_BACKENDS, "qp")
+    w, r = _weights_and_ref(problem, weights, t_ref)
+    if solver == "batch":
+        from .batch import min_norm2
+
+        sol = min_norm2(problem.S, problem.force, problem.t_min, problem.t_max,
+                        t_ref=r, weights=w)
+        return MethodOutput(sol.tensions, sol.status, sol.objective, "batch",
+                            {"dual": sol.dual, "iterations": sol.iterations})
+    if solver == "cvxpy":
+        T, status, _ = _cvxpy_loop(problem, "sum_squares", w, r, None, solver_options)
+    else:
+        import qpsolvers
+
+        opts = {**TIGHT_QP_OPTIONS.get(solver, {}), **(solver_options or {})}
+        ub_all_inf = bool(np.all(np.isinf(problem.t_max)))
+        sparse = solver in qpsolvers.sparse_solvers and solver not in qpsolvers.dense_solvers
+        if sparse:
+            import scipy.sparse as sp
+
+        def one(p: int) -> np.ndarray | None:
+            w2 = w[p] ** 2
+            P, A = np.diag(2.0 * w2), problem.S[p]
+            if sparse:
+                P, A = sp.csc_matrix(P), sp.csc_matrix(A)
+            qp = qpsolvers.Problem(
+                P=P, q=-2.0 * w2 * r[p], A=A, b=problem.force[p],
+                lb=problem.t_min[p], ub=None if ub_all_inf else problem.t_max[p],
+            )
+            try:
+                res = qpsolvers.solve_problem(qp, solver=solver, **opts)
+            except Exception:  # a backend error on one pose is that pose's failure
+                return None
+            return res.x if res.found else None
+
+        T, status = _per_pose_loop(problem, one)
+    obj = np.sum((w * (T - r)) ** 2, axis=1)
+    return MethodOutput(T, status, obj, solver)
+
+
+# ---------------------------------------------------------------------------- lp / linf
+def _highs_loop(problem: AllocationProblem, cost: np.ndarray, minmax: bool) -> tuple:
+    """Per-pose HiGHS simplex on one model whose coefficients and bounds change per pose.
+
+    ``minmax``: add a variable ``s`` with ``t_i - s <= 0`` and minimise ``s`` (the inf-norm).
+    """
+    import highspy
+
+    N, n = problem.n_poses, problem.n_cables
+    inf = highspy.kHighsInf
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("primal_feasibility_tolerance", 1e-10)
+    h.setOptionValue("dual_feasibility_tolerance", 1e-10)
+    nv = n + 1 if minmax else n
+    lp = highspy.HighsLp()
+    lp.num_col_ = nv
+    lp.num_row_ = 2 + (n if minmax else 0)
+    lp.col_cost_ = np.zeros(nv)
+    lp.col_lower_ = np.zeros(nv)
+    lp.col_upper_ = np.full(nv, inf)
+    rows_lo = np.zeros(lp.num_row_)
+    rows_hi = np.zeros(lp.num_row_)
+    # column-wise dense pattern: column i has rows 0, 1 (and row 2+i for the minmax link)
+    starts, index, value = [0], [], []
+    for i in range(n):
+        index += [0, 1] + ([2 + i] if minmax else [])
+        value += [1.0, 1.0] + ([1.0] if minmax else [])
+        starts.append(len(index))
+    if minmax:
+        index += list(range(2, 2 + n))
+        value += [-1.0] * n
+        starts.append(len(index))
+        rows_lo[2:] = -inf
+    lp.row_lower_ = rows_lo
+    lp.row_upper_ = rows_hi
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = np.array(starts, dtype=np.int32)
+    lp.a_matrix_.index_ = np.array(index, dtype=np.int32)
+    lp.a_matrix_.value_ = np.array(value)
+    h.passModel(lp)
+    if minmax:
+        h.changeColCost(n, 1.0)
+    T = np.full((N, n), np.nan)
+    status = np.full(N, FAILED, dtype=np.int8)
+    idx = np.arange(n, dtype=np.int32)
+    ok = highspy.HighsModelStatus.kOptimal
+    unb = (highspy.HighsModelStatus.kUnbounded,)
+    infeas = (highspy.HighsModelStatus.kInfeasible,)
+    for p in range(N):
+        S = problem.S[p]
+        for i in range(n):
+            h.changeCoeff(0, i, S[0, i])
+            h.changeCoeff(1, i, S[1, i])
+        hi = np.where(np.isfinite(problem.t_max[p]), problem.t_max[p], inf)
+        h.changeColsBounds(n, idx, problem.t_min[p], hi)
+        if not minmax:
+            h.changeColsCost(n, idx, cost[p])
+        h.changeRowsBounds(2, np.array([0, 1], dtype=np.int32), problem.force[p],
+                           problem.force[p])
+        h.run()
+        st = h.getModelStatus()
+        if st == ok:
+            T[p] = np.asarray(h.getSolution().col_value)[:n]
+            status[p] = OPTIMAL
+        elif st in unb:
+            status[p] = UNBOUNDED
+        elif st in infeas:
+            status[p] = INFEASIBLE
+    _classify_failures(problem, status)
+    return T, status
+
+
+def _cost(problem: AllocationProblem, cost: object) -> np.ndarray:
+    N, n = problem.n_poses, problem.n_cables
+    c = np.asarray(1.0 if cost is None else cost, dtype=float)
+    try:
+        c = np.broadcast_to(c, (N, n))
+    except ValueError:
+        raise ValueError(f"cost must be a scalar, ({n},) or ({N}, {n})") from None
+    if not np.all(np.isfinite(c)):
+        raise ValueError("cost must be finite")
+    return c
+
+
+@register_method(
+    "lp",
+    description="Minimise c^T t (default the 1-norm, the paper's energy proxy) subject to "
+    "S t = f and the bounds (exact batch kernel, HiGHS or cvxpy per pose).",
+    backends=LP_BACKENDS,
+    default_backend="batch",
+)
+def solve_lp(
+    problem: AllocationProblem,
+    solver: str = "batch",
+    cost: object = None,
+    solver_options: dict | None = None,
+    **options: Any,
+) -> MethodOutput:
+    """Bounded minimum-cost tensions; ``cost`` is ``c`` (scalar, ``(n,)`` or ``(N, n)``)."""
+    warn_ignored(options, "lp")
+    solver = _check_backend(solver, LP_BACKENDS, "lp")
+    c = _cost(problem, cost)
+    if solver == "batch":
+        from .batch import min_norm1
+
+        sol = min_norm1(problem.S, problem.force, problem.t_min, problem.t_max, cost=c)
+        return MethodOutput(sol.tensions, sol.status, sol.objective, "batch",
+                            {"dual": sol.dual})
+    if solver == "highs":
+        T, status = _highs_loop(problem, c, minmax=False)
+    else:
+        T, status, _ = _cvxpy_loop(problem, "linear", None, None, c, solver_options)
+    return MethodOutput(T, status, np.sum(c * T, axis=1), solver)
+
+
+@register_method(
+    "linf",
+    description="Minimise the largest tension max_i t_i subject to S t = f and the bounds.",
+    backends=LP_BACKENDS,
+    default_backend="batch",
+)
+def solve_linf(
+    problem: AllocationProblem, solver: str = "batch", solver_options: dict | None = None,
+    **options: Any,
+) -> MethodOutput:
+    """Minimum infinity-norm tensions (the most even load on the winches).
+
+    The optimum is often not unique (only the largest tension is fixed); the batch kernel and
+    the backends may return different optimal tensions with the same objective.
+    """
+    warn_ignored(options, "linf")
+    solver = _check_backend(solver, LP_BACKENDS, "linf")
+    if solver == "batch":
+        from .batch import min_inf
+
+        sol = min_inf(problem.S, problem.force, problem.t_min, problem.t_max)
+        return MethodOutput(sol.tensions, sol.status, sol.objective, "batch",
+                            {"dual": sol.dual})
+    if solver == "highs":
+        T, status = _highs_loop(problem, np.zeros((problem.n_poses, problem.n_cables)), True)
+    else:
+        T, status, _ = _cvxpy_loop(problem, "max", None, None, None, solver_options)
+    return MethodOutput(T, status, np.max(T, axis=1), solver)
+
+
+# ---------------------------------------------------------------------------- cvxpy
+#: Tight Clarabel settings for the cvxpy loop.
+CVXPY_CLARABEL_OPTIONS = {"tol_gap_abs": 1e-11, "tol_gap_rel": 1e-11, "tol_feas": 1e-11}
+
+
+def _cvxpy_loop(
+    problem: AllocationProblem,
+    kind: str | Callable,
+    w: np.ndarray | None,
+    r: np.ndarray | None,
+    c: np.ndarray | None,
+    solver_options: dict | None,
+    cvxpy_solver: str = "CLARABEL",
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Build one parametrized cvxpy problem and re-solve it for every pose."""
+    import cvxpy as cp
+
+    N, n = problem.n_poses, problem.n_cables
+    t = cp.Variable(n, name="t")
+    S = cp.Parameter((2, n), name="S")
+    f = cp.Parameter(2, name="f")
+    lo = cp.Parameter(n, name="t_min")
+    finite_hi = np.isfinite(problem.t_max)
+    has_hi = bool(np.any(finite_hi))
+    hi = cp.Parameter(n, name="t_max") if has_hi else None
+    cons = [S @ t == f, t >= lo]
+    if has_hi:
+        cons.append(t <= hi)
+    params: dict[str, Any] = {}
+    if kind == "sum_squares":
+        # W (t - r) = W t - (W r): two parameters that never multiply each other (DPP)
+        wp, wrp = cp.Parameter(n, nonneg=True), cp.Parameter(n)
+        objective = cp.sum_squares(cp.multiply(wp, t) - wrp)
+        params = {"w": wp, "wr": wrp}
+    elif kind == "linear":
+        cpar = cp.Parameter(n)
+        objective = cpar @ t
+        params = {"c": cpar}
+    elif kind == "max":
+        objective = cp.max(t)
+    elif callable(kind):
+        objective = kind(t)
+        if not isinstance(objective, cp.Expression):
+            raise TypeError("the cvxpy objective callable must return a cvxpy expression of t")
+    else:  # pragma: no cover - internal
+        raise ValueError(kind)
+    prob = cp.Problem(cp.Minimize(objective), cons)
+    if not prob.is_dcp():
+        raise ValueError("the cvxpy objective is not convex (DCP) in the tensions")
+    opts = dict(CVXPY_CLARABEL_OPTIONS) if cvxpy_solver.upper() == "CLARABEL" else {}
+    opts.update(solver_options or {})
+    # a finite stand-in for infinite upper bounds inside a parameter (never active: it is
+    # far above any tension the bounded problem can need and the output is verified)
+    big = 1e6 * max(1.0, float(np.max(np.where(finite_hi, problem.t_max, 0.0))),
+                    float(np.max(np.abs(problem.force))))
+    T = np.full((N, n), np.nan)
+    status = np.full(N, FAILED, dtype=np.int8)
+    objs = np.full(N, np.nan)
+    for p in range(N):
+        S.value = problem.S[p]
+        f.value = problem.force[p]
+        lo.value = problem.t_min[p]
+        if has_hi:
+            hi.value = np.where(finite_hi[p], problem.t_max[p], big)
+        if "w" in params:
+            params["w"].value = w[p]
+            params["wr"].value = w[p] * r[p]
+        if "c" in params:
+            params["c"].value = c[p]
+        try:
+            prob.solve(solver=cvxpy_solver, **opts)
+        except cp.error.SolverError:
+            continue
+        if prob.status == cp.OPTIMAL and t.value is not None:
+            T[p] = t.value
+            status[p] = OPTIMAL
+            objs[p] = prob.value
+        elif prob.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
+            status[p] = INFEASIBLE
+        elif prob.status in (cp.UNBOUNDED, cp.UNBOUNDED_INACCURATE):
+            status[p] = UNBOUNDED
+    _classify_failures(problem, status)
+    return T, status, objs
+
+
+@register_method(
+    "cvxpy",
+    description="Any convex objective written in cvxpy over the tension variable, with S t = f "
+    "and the bounds; one parametrized problem re-solved per pose.",
+    backends=("cvxpy",),
+    default_backend="cvxpy",
+)
+def solve_cvxpy(
+    problem: AllocationProblem,
+    objective: Callable | None = None,
+    cvxpy_solver: str = "CLARABEL",
+    solver_options: dict | None = None,
+    **options: Any,
+) -> MethodOutput:
+    """Allocation with a user-written convex objective.
+
+    Parameters
+    ----------
+    objective
+        ``objective(t) -> cvxpy expression`` with ``t`` the ``cvxpy.Variable(n)`` of tensions,
+        e.g. ``lambda t: cp.sum_squares(t) + 0.1 * cp.norm1(t)``. Default: ``cp.sum_squares``.
+        It must not create parameters of its own; constants are fine.
+    cvxpy_solver
+        Any solver cvxpy knows (default Clarabel with tight tolerances).
+    """
+    warn_ignored(options, "cvxpy")
+    if not backend_installed("cvxpy"):
+        raise ValueError("method 'cvxpy' needs cvxpy (pip install cvxpy clarabel)")
+    import cvxpy as cp
+
+    if objective is None:
+        objective = cp.sum_squares
+    if not callable(objective):
+        raise TypeError("objective must be a callable t -> cvxpy expression")
+    T, status, objs = _cvxpy_loop(problem, objective, None, None, None, solver_options,
+                                  cvxpy_solver=cvxpy_solver)
+    return MethodOutput(T, status, objs, f"cvxpy-{cvxpy_solver.lower()}")
