@@ -20,18 +20,18 @@ from .robot import PAPER_SQUARE_SIDE, PAPER_TRIANGLE_SIDE, CableRobot
 __version__ = "0.1.0"
 
 __all__ = [
+    "PAPER_SQUARE_SIDE",
+    "PAPER_TRIANGLE_SIDE",
     "Allocation",
     "AllocationProblem",
+    "CableRobot",
+    "InconsistentLengthsError",
     "MethodOutput",
+    "SingularPoseError",
     "Status",
+    "__version__",
     "allocate",
     "available_methods",
     "method_info",
     "register_method",
-    "PAPER_SQUARE_SIDE",
-    "PAPER_TRIANGLE_SIDE",
-    "CableRobot",
-    "InconsistentLengthsError",
-    "SingularPoseError",
-    "__version__",
 ]

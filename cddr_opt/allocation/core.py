@@ -204,12 +204,13 @@ class Allocation:
         """How many poses ended in each status."""
         vals, counts = np.unique(np.atleast_1d(np.asarray(self.status, dtype=str)),
                                  return_counts=True)
-        return {str(v): int(c) for v, c in zip(vals, counts)}
+        return {str(v): int(c) for v, c in zip(vals, counts, strict=True)}
 
     def __repr__(self) -> str:
         if self.n_poses == 1 and self.tensions.ndim == 1:
+            t = np.array2string(self.tensions, precision=6)
             return (f"Allocation(method={self.method!r}, backend={self.backend!r}, "
-                    f"status={str(self.status)!r}, tensions={np.array2string(self.tensions, precision=6)})")
+                    f"status={str(self.status)!r}, tensions={t})")
         return (f"Allocation(method={self.method!r}, backend={self.backend!r}, "
                 f"n_poses={self.n_poses}, feasible={int(np.sum(self.feasible))}/{self.n_poses})")
 

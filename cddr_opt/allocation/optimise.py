@@ -73,7 +73,9 @@ _INSTALL_HINT = {
 
 def _check_backend(name: object, valid: tuple[str, ...], method: str) -> str:
     if not isinstance(name, str) or name not in valid:
-        raise ValueError(f"unknown solver {name!r} for method {method!r}; valid: {', '.join(valid)}")
+        raise ValueError(
+            f"unknown solver {name!r} for method {method!r}; valid: {', '.join(valid)}"
+        )
     if name == "batch":
         return name
     installed = backend_installed(name)

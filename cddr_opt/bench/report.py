@@ -45,7 +45,9 @@ class Table:
         missing = set(self.columns) - set(row)
         extra = set(row) - set(self.columns)
         if missing or extra:
-            raise ValueError(f"table {self.name!r}: missing {sorted(missing)}, extra {sorted(extra)}")
+            raise ValueError(
+                f"table {self.name!r}: missing {sorted(missing)}, extra {sorted(extra)}"
+            )
         self.rows.append({c: _plain(row[c]) for c in self.columns})
 
 
