@@ -38,13 +38,15 @@ def as_anchors(anchors: object) -> np.ndarray:
             f"anchors {iu[k] + 1} and {ju[k] + 1} coincide at {arr[iu[k]].tolist()}; "
             "every cable needs its own anchor"
         )
-    if n >= 2:
+    if n >= 3:
+        # Two anchors always lie on one line; the 2-cable robot is allowed (issue 2: n >= 2).
         centred = arr - arr.mean(axis=0)
         sv = np.linalg.svd(centred, compute_uv=False)
-        if sv.size < 2 or sv[1] <= 1e-9 * sv[0]:
+        if sv[1] <= 1e-9 * sv[0]:
             raise ValueError(
-                "all anchors lie on one line: the cables cannot hold the end-effector "
-                "in the plane (the structure matrix has rank 1 everywhere)"
+                f"all {n} anchors lie on one line: every cable pulls towards one side of it, "
+                "so no pose can resist all planar forces with positive tensions, and the two "
+                "mirror poses about the line have the same cable lengths"
             )
     arr = arr.copy()
     arr.setflags(write=False)
