@@ -17,6 +17,7 @@ exact planar feasibility test: ``infeasible`` if no tensions exist, ``solver fai
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from typing import Any
 
@@ -201,7 +202,9 @@ def solve_qp(
                 lb=problem.t_min[p], ub=None if ub_all_inf else problem.t_max[p],
             )
             try:
-                res = qpsolvers.solve_problem(qp, solver=solver, **opts)
+                with warnings.catch_warnings():  # status is reported per pose instead
+                    warnings.simplefilter("ignore")
+                    res = qpsolvers.solve_problem(qp, solver=solver, **opts)
             except Exception:  # a backend error on one pose is that pose's failure
                 return None
             return res.x if res.found else None
@@ -427,7 +430,9 @@ def _cvxpy_loop(
         if "c" in params:
             params["c"].value = c[p]
         try:
-            prob.solve(solver=cvxpy_solver, **opts)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                prob.solve(solver=cvxpy_solver, **opts)
         except cp.error.SolverError:
             continue
         if prob.status == cp.OPTIMAL and t.value is not None:
