@@ -22,6 +22,32 @@ PAPER_TRIANGLE_SIDE = 1.0
 PAPER_SQUARE_SIDE = 0.6580
 
 
+def _regular_polygon(n: int, side: float) -> np.ndarray:
+    """Vertices [m] of the regular ``n``-gon of Figs. 1-2 with its symmetries exact in floats.
+
+    The trigonometric vertices are off by a few ulp, so the base edge ``A_1 A_2`` would not be
+    exactly horizontal and a point on an edge would not be exactly singular (7). Coordinates
+    whose magnitudes agree to 1e-12 of the circumradius are given one common value (``side/2``,
+    the inradius or the circumradius when one of them is in the group), which makes the mirror
+    symmetry about the y axis, the point symmetry of even ``n`` and the quarter-turn symmetry of
+    ``n = 4k`` exact: the square is ``(+-side/2, +-side/2)``.
+    """
+    R = side / (2.0 * math.sin(math.pi / n))
+    ang = -math.pi / 2 - math.pi / n + 2.0 * math.pi * np.arange(n) / n
+    anchors = R * np.column_stack([np.cos(ang), np.sin(ang)])
+    mag = np.abs(anchors).ravel()
+    exact = [0.0, side / 2.0, side / (2.0 * math.tan(math.pi / n)), R]
+    if n == 4:
+        exact[2] = side / 2.0  # tan(pi/4) is not exactly 1 in floating point
+    order = np.argsort(mag, kind="stable")
+    groups = np.split(order, np.flatnonzero(np.diff(mag[order]) > 1e-12 * R) + 1)
+    snapped = mag.copy()
+    for g in groups:  # bounded: at most 2n groups
+        near = [v for v in exact if abs(v - mag[g[0]]) <= 1e-12 * R]
+        snapped[g] = near[0] if near else float(np.mean(mag[g]))
+    return np.where(anchors < 0, -1.0, 1.0) * snapped.reshape(n, 2)
+
+
 @dataclass(frozen=True, eq=False)
 class CableRobot:
     """A planar cable-direct-driven robot: a point end-effector held by ``n`` cables.
@@ -66,11 +92,7 @@ class CableRobot:
         side = float(side)
         if not math.isfinite(side) or side <= 0:
             raise ValueError(f"side must be a positive finite length [m], got {side}")
-        R = side / (2.0 * math.sin(math.pi / n))
-        ang = -math.pi / 2 - math.pi / n + 2.0 * math.pi * np.arange(n) / n
-        anchors = R * np.column_stack([np.cos(ang), np.sin(ang)])
-        anchors[np.abs(anchors) < 1e-15 * R] = 0.0
-        return cls(anchors, name=name or f"regular-{n} (side {side:g} m)")
+        return cls(_regular_polygon(n, side), name=name or f"regular-{n} (side {side:g} m)")
 
     @classmethod
     def paper_triangle(cls) -> CableRobot:
