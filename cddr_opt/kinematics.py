@@ -136,11 +136,26 @@ def adjacent_pairs(n: int) -> list[tuple[int, int]]:
 
 
 def _check_pairs(pairs: object, n: int) -> list[tuple[int, int]]:
-    if pairs == "all":
-        return list(combinations(range(n), 2))
+    """Validate cable pairs: ``"all"`` or an iterable of two distinct integer indices."""
+    if isinstance(pairs, str):
+        if pairs == "all":
+            return list(combinations(range(n), 2))
+        raise ValueError(f"pairs must be 'all' or a list of cable pairs, got {pairs!r}")
+    try:
+        items = list(pairs)  # type: ignore[call-overload]
+    except TypeError:
+        raise TypeError(
+            f"pairs must be 'all' or a list of cable pairs, got {type(pairs).__name__}"
+        ) from None
     out = []
-    for pair in pairs:  # type: ignore[union-attr]
-        j, k = (int(v) for v in pair)
+    for pair in items:
+        p = np.asarray(pair)
+        integral = p.dtype.kind in "iu" or (
+            p.dtype.kind == "f" and bool(np.all(np.isfinite(p))) and bool(np.all(p == np.round(p)))
+        )
+        if p.shape != (2,) or not integral:
+            raise ValueError(f"cable pair {pair!r} is not two integer cable indices (0-based)")
+        j, k = (int(v) for v in p)
         if not (0 <= j < n and 0 <= k < n) or j == k:
             raise ValueError(f"cable pair {pair!r} is not two distinct cables in 0..{n - 1}")
         out.append((j, k))
