@@ -28,6 +28,7 @@ __all__ = [
     "forward_kinematics",
     "forward_kinematics_lsq",
     "forward_velocity",
+    "hull_pairs",
     "inverse_jacobian",
     "is_singular",
     "pair_sines",
@@ -135,6 +136,25 @@ def adjacent_pairs(n: int) -> list[tuple[int, int]]:
     return [(i, (i + 1) % n) for i in range(n)]
 
 
+def hull_pairs(anchors: np.ndarray) -> list[tuple[int, int]]:
+    """Cable pairs (0-based) whose anchors are neighbouring vertices of the convex hull.
+
+    These are the edges of the base polygon, where the singularities (7) that bound the
+    workspace lie, for any anchor numbering. Listed counterclockwise from the lowest index; for
+    anchors numbered counterclockwise around a convex polygon this equals
+    :func:`adjacent_pairs`. For ``n = 2`` the single pair ``(0, 1)``.
+    """
+    n = anchors.shape[0]
+    if n == 2:
+        return [(0, 1)]
+    from scipy.spatial import ConvexHull
+
+    v = [int(i) for i in ConvexHull(anchors).vertices]  # counterclockwise in 2-D
+    start = v.index(min(v))
+    v = v[start:] + v[:start]
+    return [(v[i], v[(i + 1) % len(v)]) for i in range(len(v))]
+
+
 def _check_pairs(pairs: object, n: int) -> list[tuple[int, int]]:
     """Validate cable pairs: ``"all"`` or an iterable of two distinct integer indices."""
     if isinstance(pairs, str):
@@ -174,9 +194,10 @@ def singularity_measure(
     anchors, x
         Robot anchors ``(n, 2)`` and pose(s) ``(2,)`` or ``(N, 2)``.
     pairs
-        Cable pairs (0-based) that matter. Default: :func:`adjacent_pairs`, the edges of the base
-        polygon, so the measure is zero exactly on the polygon's edges (paper section 3.2). Pass
-        ``"all"`` for every pair, or a list such as ``[(0, 1)]`` for the forward-velocity pair.
+        Cable pairs (0-based) that matter. Default: :func:`hull_pairs`, the edges of the base
+        polygon (the convex hull of the anchors, whatever the numbering), so the measure is zero
+        exactly on the polygon's edges (paper section 3.2). Pass ``"all"`` for every pair, or a
+        list such as ``[(0, 1)]`` for the forward-velocity pair.
 
     Returns
     -------
@@ -184,7 +205,7 @@ def singularity_measure(
         A value in ``[0, 1]``; 0 means two of the listed cables are collinear.
     """
     n = anchors.shape[0]
-    pl = adjacent_pairs(n) if pairs is None else _check_pairs(pairs, n)
+    pl = hull_pairs(anchors) if pairs is None else _check_pairs(pairs, n)
     s = pair_sines(anchors, x)
     j, k = np.array(pl).T
     vals = np.abs(s[..., j, k]).min(axis=-1)
