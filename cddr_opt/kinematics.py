@@ -244,6 +244,8 @@ def forward_kinematics(
     paper's positive root of (3)). For ``n = 2`` the root to the left of ``A_j -> A_k`` is kept,
     which is inside the polygon for counterclockwise numbering. Then the consistency check (1)
     runs on the remaining cables.
+    Near the line through the pair's anchors (a singular pose (7) of the pair) the position
+    across that line is ill-conditioned; choose another pair or :func:`forward_kinematics_lsq`.
 
     Parameters
     ----------
@@ -254,8 +256,9 @@ def forward_kinematics(
     pair
         The two cables (0-based) whose circles are intersected; default cables 1 and 2.
     tol
-        Largest allowed mismatch [m] of any remaining cable length (and of non-intersecting
-        circles) before :class:`InconsistentLengthsError` is raised.
+        Largest allowed mismatch [m] of any remaining cable length, and largest allowed gap [m]
+        between the pair's circles when they do not meet, before
+        :class:`InconsistentLengthsError` is raised.
     return_residual
         Also return the per-cable length mismatch ``|x - A_i| - L_i`` [m].
 
@@ -281,8 +284,9 @@ def forward_kinematics(
     perp = np.array([-e[1], e[0]])
     Lj, Lk = Lb[:, j], Lb[:, k]
     a = (dist**2 + Lj**2 - Lk**2) / (2.0 * dist)  # along A_j -> A_k, eq. (3) for x
-    h2 = Lj**2 - a**2
-    gap = np.sqrt(np.maximum(-h2, 0.0))  # how far the circles are from meeting [m]
+    h2 = (Lj - a) * (Lj + a)  # eq. (3) for y^2, factored against cancellation
+    # how far apart the circles are [m]: outside each other, or one inside the other
+    gap = np.maximum(np.maximum(dist - (Lj + Lk), np.abs(Lj - Lk) - dist), 0.0)
     if np.any(gap > tol):
         p = int(np.argmax(gap))
         where = "" if single else f" (pose {p})"
