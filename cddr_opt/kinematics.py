@@ -241,9 +241,8 @@ def forward_kinematics(
     The circles of radius ``L_j`` about ``A_j`` and ``L_k`` about ``A_k`` meet in two mirror
     points about the line ``A_j A_k``. For ``n >= 3`` the root kept is the one that best matches
     the remaining cables; when both match equally it is the one inside the anchor polygon (the
-    paper's positive root of (3)). For ``n = 2`` the root to the left of ``A_j -> A_k`` is kept,
-    which is inside the polygon for counterclockwise numbering. Then the consistency check (1)
-    runs on the remaining cables.
+    paper's positive root of (3)). For ``n = 2`` the root to the left of ``A_1 -> A_2`` is kept
+    (for either order of ``pair``). Then the consistency check (1) runs on the remaining cables.
     Near the line through the pair's anchors (a singular pose (7) of the pair) the position
     across that line is ill-conditioned; choose another pair or :func:`forward_kinematics_lsq`.
 
@@ -307,8 +306,8 @@ def forward_kinematics(
         tie = np.abs(rp - rm) <= 1e-12 * max(_scale(anchors), 1.0)
         in_plus = _inside_convex_hull(anchors, plus)
         choose_plus = np.where(tie, in_plus, rp <= rm)
-    else:
-        choose_plus = np.ones(Lb.shape[0], dtype=bool)
+    else:  # n = 2: the root left of A_1 -> A_2, whichever order the pair is given in
+        choose_plus = np.full(Lb.shape[0], j < k)
     X = np.where(choose_plus[:, None], plus, minus)
     residual = cable_lengths(anchors, X) - Lb
     worst = np.abs(residual)
