@@ -67,7 +67,7 @@ def kernel_vector(anchors: np.ndarray, x: object) -> np.ndarray:
     S = structure_matrix(anchors, x)
     Sb = S[None] if S.ndim == 2 else S
     cols = [(1, 2), (0, 2), (0, 1)]
-    out = np.empty(Sb.shape[:1] + (3,))
+    out = np.empty((Sb.shape[0], 3))
     for i, (a, b) in enumerate(cols):
         det = Sb[:, 0, a] * Sb[:, 1, b] - Sb[:, 0, b] * Sb[:, 1, a]
         out[:, i] = (-1) ** i * det
@@ -152,25 +152,52 @@ SQUARE_SECTOR_PAIRS = {1: (0, 1), 2: (1, 2), 3: (2, 3), 4: (3, 0)}
 _SECTOR_FREE = {1: (3, 2), 2: (3, 0), 3: (1, 0), 4: (2, 1)}
 
 
-def square_sector(anchors: np.ndarray, x: object):
-    """Sector number 1-4 (Fig. 4) of poses in a square robot numbered as in Fig. 2.
+def _cross(p: np.ndarray, q: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """``(q - p) x (X - p)``: positive where ``X`` is left of the line ``p -> q``."""
+    return (q[0] - p[0]) * (X[..., 1] - p[1]) - (q[1] - p[1]) * (X[..., 0] - p[0])
 
-    The sectors are the four triangles cut by the diagonals: I at the base edge ``A_1 A_2``, II at
-    ``A_2 A_3``, III at ``A_3 A_4`` and IV at ``A_4 A_1``. A pose on a diagonal goes to the sector
-    that follows counterclockwise.
+
+def square_sector(anchors: np.ndarray, x: object):
+    """Sector number 1-4 (Fig. 4) of poses in a 4-cable robot numbered as in Fig. 2.
+
+    The sectors are the four triangles cut by the diagonals ``A_1 A_3`` and ``A_2 A_4``: I at the
+    base edge ``A_1 A_2``, II at ``A_2 A_3``, III at ``A_3 A_4`` and IV at ``A_4 A_1`` (for poses
+    outside the quadrilateral, the wedges beyond those edges). A pose on a half-diagonal goes to
+    the next sector in the numbering, counterclockwise in Fig. 2 (on ``P A_2`` to II, ``P A_3`` to
+    III, ``P A_4`` to IV, ``P A_1`` to I); the diagonals' crossing ``P`` (the square's centre)
+    goes to I. Any convex quadrilateral numbered around its boundary (either sense) is accepted;
+    other layouts raise ``ValueError``.
     """
     if anchors.shape[0] != 4:
         raise ValueError("square sectors are defined for 4-cable robots")
     from ._validation import as_poses
 
+    A = anchors
+    a2, a4 = _cross(A[0], A[2], A[1]), _cross(A[0], A[2], A[3])
+    a1, a3 = _cross(A[1], A[3], A[0]), _cross(A[1], A[3], A[2])
+    if not (a2 * a4 < 0 and a1 * a3 < 0):
+        raise ValueError(
+            "square sectors need the 4 anchors numbered around a convex quadrilateral "
+            "(the diagonals A1A3 and A2A4 must cross)"
+        )
     X, single = as_poses(x)
-    c = anchors.mean(axis=0)
-    mid = 0.5 * (anchors + np.roll(anchors, -1, axis=0)) - c  # edge midpoints
-    ang = np.arctan2(X[:, 1] - c[1], X[:, 0] - c[0])
-    mid_ang = np.arctan2(mid[:, 1], mid[:, 0])
-    diff = np.abs(np.angle(np.exp(1j * (ang[:, None] - mid_ang[None]))))
-    sec = np.argmin(diff - 1e-12 * np.arange(4), axis=1) + 1
+    eps = 1e-12 * _scale2(A)
+    # orient so that A_2 is on the negative side of A_1 -> A_3 and A_1 positive of A_2 -> A_4
+    s13 = _cross(A[0], A[2], X) * np.sign(a4)
+    s24 = _cross(A[1], A[3], X) * np.sign(a1)
+    s13 = np.where(np.abs(s13) <= eps, 0.0, s13)
+    s24 = np.where(np.abs(s24) <= eps, 0.0, s24)
+    sec = np.select(
+        [(s13 <= 0) & (s24 > 0), (s13 < 0) & (s24 <= 0), (s13 >= 0) & (s24 < 0), (s13 > 0)],
+        [1, 2, 3, 4],
+        default=1,  # the crossing of the diagonals
+    )
     return int(sec[0]) if single else sec
+
+
+def _scale2(anchors: np.ndarray) -> float:
+    """Squared size of the anchor layout [m^2], the scale of :func:`_cross`."""
+    return float(np.max(np.sum((anchors - anchors.mean(axis=0)) ** 2, axis=1)))
 
 
 def sector_basis(anchors: np.ndarray, x: object, sector: int) -> tuple[np.ndarray, np.ndarray]:
