@@ -55,6 +55,13 @@ def _shape_out(arr: np.ndarray, single: bool) -> np.ndarray:
     return arr[0] if single else arr
 
 
+def _pose_vectors(anchors: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``x - A_i`` ``(N, n, 2)``, lengths ``(N, n)`` and the at-an-anchor mask, without raising."""
+    d = X[:, None, :] - anchors[None, :, :]
+    L = np.hypot(d[..., 0], d[..., 1])
+    return d, L, L <= ANCHOR_TOL * max(_scale(anchors), 1.0)
+
+
 def cable_vectors(anchors: np.ndarray, x: object) -> tuple[np.ndarray, np.ndarray, bool]:
     """Vectors ``x - A_i`` [m] and lengths ``L_i`` [m] for a batch of poses.
 
@@ -63,9 +70,7 @@ def cable_vectors(anchors: np.ndarray, x: object) -> tuple[np.ndarray, np.ndarra
     cable direction (2) is undefined.
     """
     X, single = as_poses(x)
-    d = X[:, None, :] - anchors[None, :, :]
-    L = np.hypot(d[..., 0], d[..., 1])
-    tiny = L <= ANCHOR_TOL * max(_scale(anchors), 1.0)
+    d, L, tiny = _pose_vectors(anchors, X)
     if np.any(tiny):
         p, i = np.argwhere(tiny)[0]
         where = "" if single else f" (pose {p})"

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kinematics import cable_vectors
+from ._validation import as_poses
+from .kinematics import _pose_vectors, cable_vectors
 
 __all__ = [
     "SQUARE_SECTOR_PAIRS",
@@ -78,12 +79,16 @@ def kernel_sign_test(anchors: np.ndarray, x: object, tol: float = 1e-12):
     """Statics-workspace test (11)-(12) for 3 cables: all ``n_i > tol`` or all ``n_i < -tol``.
 
     A strict inequality: a zero component (a pose on an edge) fails the test (section 4.2.1).
+    A pose on an anchor (a vertex of the polygon, where (12) is undefined) also fails it.
     """
-    N = kernel_vector(anchors, x)
-    pos = np.all(N > tol, axis=-1)
-    neg = np.all(N < -tol, axis=-1)
-    res = pos | neg
-    return bool(res) if np.ndim(res) == 0 else res
+    X, single = as_poses(x)
+    _, _, at = _pose_vectors(anchors, X)
+    off = ~np.any(at, axis=1)
+    res = np.zeros(X.shape[0], dtype=bool)
+    if np.any(off):
+        N = kernel_vector(anchors, X[off])
+        res[off] = np.all(N > tol, axis=-1) | np.all(N < -tol, axis=-1)
+    return bool(res[0]) if single else res
 
 
 def max_direction_gap(anchors: np.ndarray, x: object) -> np.ndarray | float:
@@ -93,11 +98,16 @@ def max_direction_gap(anchors: np.ndarray, x: object) -> np.ndarray | float:
     positive tensions) if and only if this gap is strictly less than ``pi``.
     """
     d, _, single = cable_vectors(anchors, x)
+    g = _direction_gap(d)
+    return float(g[0]) if single else g
+
+
+def _direction_gap(d: np.ndarray) -> np.ndarray:
+    """Largest gap [rad] between the pull directions ``-d_i`` of ``(N, n, 2)`` cable vectors."""
     ang = np.sort(np.arctan2(-d[..., 1], -d[..., 0]), axis=-1)
     gaps = np.diff(ang, axis=-1)
     wrap = ang[..., :1] + 2.0 * np.pi - ang[..., -1:]
-    g = np.concatenate([gaps, wrap], axis=-1).max(axis=-1)
-    return float(g[0]) if single else g
+    return np.concatenate([gaps, wrap], axis=-1).max(axis=-1)
 
 
 def in_statics_workspace(anchors: np.ndarray, x: object, tol: float = 1e-9):
@@ -106,13 +116,18 @@ def in_statics_workspace(anchors: np.ndarray, x: object, tol: float = 1e-9):
     The general test for any ``n``: the cable pull directions positively span the plane, i.e. no
     angular gap between them reaches ``pi - tol`` (:func:`max_direction_gap`). For 3 cables this
     is equivalent to the kernel-sign test (11)-(12) (:func:`kernel_sign_test`). A pose on an
-    anchor raises :class:`~cddr_opt.kinematics.SingularPoseError`.
+    anchor is a vertex of the base polygon and is not in the workspace (``False``, so a grid
+    through the vertices works).
 
     Returns a bool for one pose, a bool array ``(N,)`` for a batch.
     """
-    g = max_direction_gap(anchors, x)
-    res = np.asarray(g) < np.pi - tol
-    return bool(res) if res.ndim == 0 else res
+    X, single = as_poses(x)
+    d, _, at = _pose_vectors(anchors, X)
+    off = ~np.any(at, axis=1)
+    res = np.zeros(X.shape[0], dtype=bool)
+    if np.any(off):
+        res[off] = _direction_gap(d[off]) < np.pi - tol
+    return bool(res[0]) if single else res
 
 
 def pair_null_basis(anchors: np.ndarray, x: object, pair: tuple[int, int]) -> np.ndarray:
@@ -170,8 +185,6 @@ def square_sector(anchors: np.ndarray, x: object):
     """
     if anchors.shape[0] != 4:
         raise ValueError("square sectors are defined for 4-cable robots")
-    from ._validation import as_poses
-
     A = anchors
     a2, a4 = _cross(A[0], A[2], A[1]), _cross(A[0], A[2], A[3])
     a1, a3 = _cross(A[1], A[3], A[0]), _cross(A[1], A[3], A[2])
