@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._validation import as_poses
-from .kinematics import _pose_vectors, cable_vectors
+from .kinematics import SingularPoseError, _check_pairs, _pose_vectors, cable_vectors
 
 __all__ = [
     "SQUARE_SECTOR_PAIRS",
@@ -138,20 +138,25 @@ def pair_null_basis(anchors: np.ndarray, x: object, pair: tuple[int, int]) -> np
     ``t_j = sin(theta_f - theta_k) / sin(theta_k - theta_j)``,
     ``t_k = sin(theta_j - theta_f) / sin(theta_k - theta_j)``.
     Columns are ordered by the free cable index; shape ``(n, n-2)`` or ``(N, n, n-2)``.
+    Raises :class:`~cddr_opt.kinematics.SingularPoseError` (a ``ValueError``) where the pair is
+    collinear (7).
     """
     d, L, single = cable_vectors(anchors, x)
     u = d / L[..., None]
     n = u.shape[1]
-    j, k = pair
-    if not (0 <= j < n and 0 <= k < n) or j == k:
-        raise ValueError(f"pair {pair!r} is not two distinct cables in 0..{n - 1}")
+    ((j, k),) = _check_pairs([pair], n)
 
     def sin_diff(a, b):  # sin(theta_a - theta_b)
         return u[:, a, 1] * u[:, b, 0] - u[:, a, 0] * u[:, b, 1]
 
     den = sin_diff(k, j)
     if np.any(np.abs(den) <= 1e-14):
-        raise ValueError(f"cables {j + 1} and {k + 1} are collinear: the pair basis is singular")
+        p = int(np.argmax(np.abs(den) <= 1e-14))
+        where = "" if single else f" (pose {p})"
+        raise SingularPoseError(
+            f"cables {j + 1} and {k + 1} are collinear{where}, a singular pose (7): "
+            "the pair basis is undefined"
+        )
     free = [i for i in range(n) if i not in (j, k)]
     B = np.zeros((u.shape[0], n, len(free)))
     for c, f in enumerate(free):
