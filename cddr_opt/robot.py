@@ -48,6 +48,23 @@ def _regular_polygon(n: int, side: float) -> np.ndarray:
     return np.where(anchors < 0, -1.0, 1.0) * snapped.reshape(n, 2)
 
 
+def _toml_string(text: str) -> str:
+    """A TOML basic string for ``text``: escape quotes, backslashes and control characters.
+
+    (``json.dumps`` is not a TOML writer: it escapes characters outside the BMP as UTF-16
+    surrogate pairs, which TOML rejects.)
+    """
+    out = []
+    for ch in text:
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04X}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
 @dataclass(frozen=True, eq=False)
 class CableRobot:
     """A planar cable-direct-driven robot: a point end-effector held by ``n`` cables.
@@ -137,7 +154,7 @@ class CableRobot:
             rows = ",\n".join(f"  [{x!r}, {y!r}]" for x, y in self.anchors.tolist())
             text = (
                 "# cddr-opt robot model: anchor points A_i [m], in cable order\n"
-                f"name = {json.dumps(self.name)}\nunits = \"m\"\nanchors = [\n{rows},\n]\n"
+                f"name = {_toml_string(self.name)}\nunits = \"m\"\nanchors = [\n{rows},\n]\n"
             )
         else:
             text = json.dumps(self.to_dict(), indent=2) + "\n"
