@@ -163,12 +163,18 @@ class CableRobot:
 
     @classmethod
     def load(cls, path: str | Path) -> CableRobot:
-        """Read a model written by :meth:`save` (TOML or JSON, chosen by the suffix)."""
+        """Read a model written by :meth:`save` (TOML or JSON, chosen by the suffix).
+
+        Every problem with the file (unreadable, not UTF-8, malformed, missing or bad entries,
+        an invalid robot) is a ``ValueError`` whose message starts with the file's path.
+        """
         path = Path(path)
         try:
             text = path.read_text(encoding="utf-8")
         except OSError as exc:
             raise ValueError(f"cannot read robot file {str(path)!r}: {exc.strerror}") from None
+        except UnicodeDecodeError as exc:
+            raise ValueError(f"robot file {str(path)!r} is not UTF-8 text: {exc}") from None
         try:
             if path.suffix.lower() == ".toml":
                 if sys.version_info >= (3, 11):
@@ -180,7 +186,10 @@ class CableRobot:
                 data = json.loads(text)
         except ValueError as exc:
             raise ValueError(f"robot file {str(path)!r} is not valid: {exc}") from None
-        return cls.from_dict(data)
+        try:
+            return cls.from_dict(data)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"robot file {str(path)!r}: {exc}") from None
 
     # ------------------------------------------------------------------ geometry
     @property
