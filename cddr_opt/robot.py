@@ -268,6 +268,9 @@ class CableRobot:
         from ._validation import as_poses
 
         X, single = as_poses(x)
+        if self.n_cables == 2:  # a segment has no interior
+            inside = np.zeros(X.shape[0], dtype=bool)
+            return bool(inside[0]) if single else inside
         eq = ConvexHull(self.anchors).equations
         inside = np.all(X @ eq[:, :2].T + eq[:, 2] < -margin, axis=1)
         return bool(inside[0]) if single else inside
