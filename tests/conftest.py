@@ -1,0 +1,72 @@
+"""Shared fixtures: the paper's two robots, a seeded generator, pose and layout samplers."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from cddr_opt import CableRobot
+
+#: Seed of every test's generator (the paper's conference date), so failures reproduce.
+SEED = 20010909
+
+
+@pytest.fixture
+def triangle() -> CableRobot:
+    """The paper's 3-cable robot: equilateral triangle, side 1 m (section 5)."""
+    return CableRobot.paper_triangle()
+
+
+@pytest.fixture
+def square() -> CableRobot:
+    """The paper's 4-cable robot: square of the triangle's area, side 0.6580 m."""
+    return CableRobot.paper_square()
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    """A freshly seeded generator for each test."""
+    return np.random.default_rng(SEED)
+
+
+@pytest.fixture
+def interior_poses(rng: np.random.Generator) -> Callable[..., np.ndarray]:
+    """``sample(robot, count, margin=0.02)``: uniform poses [m] inside the anchors' convex hull,
+    at least ``margin`` [m] from its boundary (rejection sampling in the bounding box)."""
+
+    def sample(robot: CableRobot, count: int, margin: float = 0.02) -> np.ndarray:
+        lo, hi = robot.anchors.min(axis=0), robot.anchors.max(axis=0)
+        out = np.empty((0, 2))
+        while len(out) < count:  # the hull fills a fixed fraction of the box: few rounds
+            P = rng.uniform(lo, hi, size=(4 * count, 2))
+            out = np.vstack([out, P[robot.contains(P, margin=margin)]])
+        return out[:count]
+
+    return sample
+
+
+@pytest.fixture
+def random_layout(rng: np.random.Generator) -> Callable[..., CableRobot]:
+    """``make(n, convex=False)``: a random valid robot with ``n`` anchors in ``[-1, 1]^2`` [m],
+    anchors at least 0.2 m apart; ``convex=True`` places them on a randomly squashed circle,
+    numbered counterclockwise."""
+
+    def make(n: int, convex: bool = False) -> CableRobot:
+        for _ in range(1000):  # bounded: a valid draw is likely on the first tries
+            if convex:
+                ang = np.sort(rng.uniform(0.0, 2.0 * np.pi, n))
+                radii = rng.uniform(0.5, 1.0, 2)
+                A = np.column_stack([radii[0] * np.cos(ang), radii[1] * np.sin(ang)])
+            else:
+                A = rng.uniform(-1.0, 1.0, size=(n, 2))
+            dist = np.linalg.norm(A[:, None] - A[None], axis=-1) + 10.0 * np.eye(n)
+            if dist.min() < 0.2:
+                continue
+            if n >= 3 and np.linalg.svd(A - A.mean(0), compute_uv=False)[1] < 0.1:
+                continue
+            return CableRobot(A, name=f"random-{n}")
+        raise RuntimeError("no valid random layout drawn")  # pragma: no cover
+
+    return make
