@@ -162,7 +162,7 @@ def _problem_scale(force: np.ndarray, t_min: np.ndarray, t_max: np.ndarray) -> n
 
 def _inside(A: np.ndarray, b: np.ndarray, pts: np.ndarray, tol: np.ndarray) -> np.ndarray:
     """``all(A p <= b + tol)`` for points ``pts`` ``(N, K, 2)`` -> ``(N, K)``."""
-    lhs = np.einsum("pcd,pkd->pkc", A, pts)
+    lhs = A[:, None, :, 0] * pts[:, :, None, 0] + A[:, None, :, 1] * pts[:, :, None, 1]
     return np.all(lhs - b[:, None, :] <= tol[:, None, None], axis=2)
 
 
@@ -200,17 +200,17 @@ def _null_space(S: np.ndarray, force: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return basis, tp, rank_def
 
 
-def _polygon_arrays(
-    S: np.ndarray, force: np.ndarray, t_min: np.ndarray, t_max: np.ndarray, tol: float
-) -> FeasiblePolygon:
-    n = S.shape[2]
-    basis, tp, rank_def = _null_space(S, force)
-    finite = np.isfinite(t_max)
-    A = np.concatenate([np.where(finite[..., None], basis, 0.0), -basis], axis=1)  # (N, 2n, 2)
-    b = np.concatenate([np.where(finite, t_max - tp, np.inf), tp - t_min], axis=1)
-    tol_abs = tol * _problem_scale(force, t_min, t_max)
-    # every pairwise intersection of the 2n constraint lines, for the whole batch at once
-    iu, ju = np.triu_indices(2 * n, k=1)
+#: Poses per chunk of the vertex enumeration (bounds the temporaries to a few tens of MB).
+_CHUNK = 4096
+
+
+def _vertices(
+    A: np.ndarray, b: np.ndarray, tol_abs: np.ndarray, rank_def: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Ordered, merged vertices ``(N, C, 2)`` (NaN padded) and counts of ``A lambda <= b``."""
+    m = A.shape[1]
+    # every pairwise intersection of the m constraint lines, for the whole chunk at once
+    iu, ju = np.triu_indices(m, k=1)
     Ai, Aj, bi, bj = A[:, iu], A[:, ju], b[:, iu], b[:, ju]
     det = Ai[..., 0] * Aj[..., 1] - Ai[..., 1] * Aj[..., 0]
     scale = np.hypot(Ai[..., 0], Ai[..., 1]) * np.hypot(Aj[..., 0], Aj[..., 1])
@@ -221,21 +221,43 @@ def _polygon_arrays(
     P = np.stack([(bi0 * Aj[..., 1] - bj0 * Ai[..., 1]) / dsafe,
                   (Ai[..., 0] * bj0 - Aj[..., 0] * bi0) / dsafe], axis=2)  # (N, C, 2)
     ok &= _inside(A, b, P, tol_abs)
-    # merge coincident candidates (more than two lines through one vertex)
+    # order the feasible intersections by angle about their mean (counterclockwise)
     C = P.shape[1]
-    dist = np.linalg.norm(P[:, :, None, :] - P[:, None, :, :], axis=3)
-    earlier = np.tril(np.ones((C, C), dtype=bool), k=-1)  # earlier[i, j]: j < i
-    dup = np.any(earlier[None] & ok[:, None, :] & (dist <= 10.0 * tol_abs[:, None, None]), axis=2)
-    keep = ok & ~dup
-    count = keep.sum(axis=1)
-    safe_count = np.maximum(count, 1)
-    mean = np.where(keep[..., None], P, 0.0).sum(axis=1) / safe_count[:, None]
+    cnt = ok.sum(axis=1)
+    mean = np.where(ok[..., None], P, 0.0).sum(axis=1) / np.maximum(cnt, 1)[:, None]
     ang = np.arctan2(P[..., 1] - mean[:, None, 1], P[..., 0] - mean[:, None, 0])
-    order = np.argsort(np.where(keep, ang, np.inf), axis=1, kind="stable")
-    K = max(2 * n, int(count.max(initial=0)))
-    order = order[:, :K] if C >= K else np.pad(order, ((0, 0), (0, K - C)))
+    order = np.argsort(np.where(ok, ang, np.inf), axis=1, kind="stable")
+    P = np.take_along_axis(P, order[..., None], axis=1)
+    ok = np.take_along_axis(ok, order, axis=1)
+    # merge coincident intersections (three or more lines through a vertex): around a convex
+    # polygon they are neighbours in angle (the last valid one wraps around to the first)
+    idx = np.arange(C)[None, :]
+    prev = np.where(idx == 0, np.maximum(cnt - 1, 0)[:, None], idx - 1)
+    gap = np.linalg.norm(P - np.take_along_axis(P, prev[..., None], axis=1), axis=2)
+    dup = ok & (gap <= 10.0 * tol_abs[:, None]) & ((idx > 0) | (cnt[:, None] > 1))
+    dup[:, 0] &= ~np.all(dup | ~ok, axis=1)  # all candidates coincide: keep one point
+    keep = ok & ~dup
+    order = np.argsort(~keep, axis=1, kind="stable")  # kept first, order preserved
     V = np.take_along_axis(P, order[..., None], axis=1)
-    V[np.arange(K)[None, :] >= count[:, None]] = np.nan
+    count = keep.sum(axis=1)
+    V[idx >= count[:, None]] = np.nan
+    return V, count
+
+
+def _polygon_arrays(
+    S: np.ndarray, force: np.ndarray, t_min: np.ndarray, t_max: np.ndarray, tol: float
+) -> FeasiblePolygon:
+    n = S.shape[2]
+    basis, tp, rank_def = _null_space(S, force)
+    finite = np.isfinite(t_max)
+    A = np.concatenate([np.where(finite[..., None], basis, 0.0), -basis], axis=1)  # (N, 2n, 2)
+    b = np.concatenate([np.where(finite, t_max - tp, np.inf), tp - t_min], axis=1)
+    tol_abs = tol * _problem_scale(force, t_min, t_max)
+    parts = [_vertices(A[k:k + _CHUNK], b[k:k + _CHUNK], tol_abs[k:k + _CHUNK],
+                       rank_def[k:k + _CHUNK]) for k in range(0, S.shape[0], _CHUNK)]
+    count = np.concatenate([c for _, c in parts])
+    K = max(2 * n, int(count.max(initial=0)))
+    V = np.concatenate([v[:, :K] for v, _ in parts], axis=0)
     return FeasiblePolygon(V, count, basis, tp, A, b, np.all(finite, axis=1), tol_abs, rank_def)
 
 
