@@ -262,7 +262,11 @@ class CableRobot:
         return _st.in_statics_workspace(self.anchors, x, tol)
 
     def contains(self, x, margin: float = 0.0):
-        """Whether poses are strictly inside the convex hull of the anchors by ``margin`` [m]."""
+        """Whether poses are strictly inside the convex hull of the anchors by ``margin`` [m].
+
+        A pose within rounding (1e-12 of the robot's size) of an edge counts as on the edge, not
+        inside, matching :meth:`in_statics_workspace` and :meth:`singularity_measure` there.
+        """
         from scipy.spatial import ConvexHull
 
         from ._validation import as_poses
@@ -272,5 +276,6 @@ class CableRobot:
             inside = np.zeros(X.shape[0], dtype=bool)
             return bool(inside[0]) if single else inside
         eq = ConvexHull(self.anchors).equations
-        inside = np.all(X @ eq[:, :2].T + eq[:, 2] < -margin, axis=1)
+        size = float(np.max(np.linalg.norm(self.anchors - self.centroid, axis=1)))
+        inside = np.all(X @ eq[:, :2].T + eq[:, 2] < -margin - 1e-12 * size, axis=1)
         return bool(inside[0]) if single else inside
