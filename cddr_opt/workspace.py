@@ -53,7 +53,7 @@ import numpy as np
 
 from . import kinematics as _kin
 from . import statics as _st
-from ._validation import as_anchors
+from ._validation import as_anchors, as_poses
 
 __all__ = [
     "METRICS",
@@ -445,6 +445,8 @@ class AvailableForces:
 
     Attributes
     ----------
+    x : ndarray ``(N, 2)``
+        Poses [m].
     S : ndarray ``(N, 2, n)``
         Structure matrices (9); column ``i`` is the pull direction ``s_i``.
     t_min, t_max : ndarray ``(N, n)``
@@ -459,6 +461,7 @@ class AvailableForces:
         Direction tolerance [rad] of the cone tests.
     """
 
+    x: np.ndarray
     S: np.ndarray
     t_min: np.ndarray
     t_max: np.ndarray
@@ -608,10 +611,11 @@ def available_forces(
            [ 0.      ,  1.414214],
            [-1.414214,  0.      ]])
     """
-    S, tmin, tmax, _ = _problem(robot, x, t_min, t_max)
+    X, _ = as_poses(x)
+    S, tmin, tmax, _ = _problem(robot, X, t_min, t_max)
     unb = ~np.isfinite(tmax)
     V, T = zonotope_vertices(S, tmin, np.where(unb, tmin, tmax))
-    return AvailableForces(S, tmin, tmax, V, T, unb, float(tol))
+    return AvailableForces(X, S, tmin, tmax, V, T, unb, float(tol))
 
 
 # ---------------------------------------------------------------------------- per-pose metrics

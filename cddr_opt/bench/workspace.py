@@ -1,19 +1,44 @@
-"""``cddr-bench workspace``: workspace maps of a planar cable robot.
+"""``cddr-bench workspace``: workspace maps of a planar cable robot with tension limits.
 
-Evaluates the statics (wrench-closure) workspace of a preset or a robot file on a grid over the
-anchors' bounding box and reports its area as a fraction of the base polygon.
+On a grid over the anchors' bounding box this evaluates the paper's statics (wrench-closure)
+workspace, the wrench-feasible workspace of a required force set with tensions in
+[t_min, t_max], the capacity margin (Guay et al. 2014), the tension factor, the condition number
+of S and the distance to singularity (7), and reports area fractions of the base polygon, metric
+ranges, a t_max sweep and the values at the centroid. --plots DIR writes one PNG per map and the
+available force set at the centroid.
+
+Examples:
+  cddr-bench workspace --robot-preset triangle --force-disc 1 --t-max 5
+  cddr-bench workspace --force-box 0.5 0.5 --t-min 0.1 --t-max 3 --grid 300 --plots out/
+  cddr-bench workspace --robot my_robot.toml --force-point 0 -2 --force-point 1 -2 --t-max inf
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import time
+from pathlib import Path
 
 import numpy as np
 
+from .. import workspace as ws
 from ..robot import CableRobot
-from .report import Report, Table, environment_metadata
+from .report import Claim, Report, Table, environment_metadata
 
-HELP = "workspace maps: statics, wrench-feasible and capacity-margin (area fractions, PNGs)"
+__all__ = ["HELP", "add_arguments", "force_set_from_args", "run"]
+
+HELP = "workspace maps: statics, wrench-feasible, capacity margin (area fractions, PNG plots)"
+
+
+def _tension(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a tension [N]: {text!r} (a number or inf)") from None
+    if math.isnan(v) or v < 0:
+        raise argparse.ArgumentTypeError(f"tensions must be >= 0 N, got {text!r}")
+    return v
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -22,27 +47,165 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help="one of the paper's robots (default: square)")
     g.add_argument("--robot", metavar="FILE", default=None,
                    help="a robot model file (TOML or JSON, see CableRobot.save)")
+    f = parser.add_mutually_exclusive_group()
+    f.add_argument("--force-disc", type=float, metavar="R", default=None,
+                   help="required forces: every force with |f| <= R [N] (default: R = 1 N, the "
+                   "paper's unit force in every direction)")
+    f.add_argument("--force-box", type=float, nargs=2, metavar=("FX", "FY"), default=None,
+                   help="required forces: the box |f_x| <= FX, |f_y| <= FY [N]")
+    f.add_argument("--force-point", type=float, nargs=2, metavar=("FX", "FY"),
+                   action="append", default=None,
+                   help="a required force [N]; repeat it: the set is their convex hull")
+    parser.add_argument("--force-offset", type=float, nargs=2, metavar=("FX", "FY"),
+                        default=(0.0, 0.0),
+                        help="shift the disc or box by this force [N] (e.g. a weight)")
+    parser.add_argument("--t-min", type=_tension, default=0.0, metavar="N",
+                        help="lower tension limit [N] (default: 0)")
+    parser.add_argument("--t-max", type=_tension, default=5.0, metavar="N",
+                        help="upper tension limit [N], or inf (default: 5)")
     parser.add_argument("--grid", type=int, default=200, metavar="N",
                         help="grid points per axis (default: 200)")
+    parser.add_argument("--pad", type=float, default=0.0, metavar="M",
+                        help="grow the grid box around the anchors by M [m] (default: 0)")
+    parser.add_argument("--plots", type=Path, default=None, metavar="DIR",
+                        help="write PNG maps and the available force set to DIR")
+
+
+def force_set_from_args(args: argparse.Namespace) -> ws.ForceSet:
+    """The required force set described by the command-line options."""
+    off = np.asarray(args.force_offset, dtype=float)
+    if not np.all(np.isfinite(off)):
+        raise ValueError("--force-offset must be finite")
+    if args.force_point:
+        if np.any(off):
+            raise ValueError("--force-offset applies to --force-disc/--force-box, not points")
+        return ws.ForceSet.polygon(np.array(args.force_point, dtype=float))
+    if args.force_box is not None:
+        fx, fy = args.force_box
+        if fx < 0 or fy < 0:
+            raise ValueError(f"--force-box half-widths must be >= 0 N, got {fx:g} {fy:g}")
+        return ws.ForceSet.box((off[0] - fx, off[0] + fx), (off[1] - fy, off[1] + fy))
+    r = 1.0 if args.force_disc is None else args.force_disc
+    if not (math.isfinite(r) and r >= 0):
+        raise ValueError(f"--force-disc radius must be a finite force >= 0 N, got {r:g}")
+    return ws.ForceSet.disc(r, off)
+
+
+def _fmt_t(v: float) -> str:
+    return "inf" if math.isinf(v) else f"{v:g}"
 
 
 def run(args: argparse.Namespace) -> Report:
     robot = CableRobot.load(args.robot) if args.robot else CableRobot.preset(args.robot_preset)
     if args.grid < 2:
         raise ValueError(f"--grid must be at least 2, got {args.grid}")
-    lo, hi = robot.anchors.min(axis=0), robot.anchors.max(axis=0)
-    n = args.grid
-    xs = lo[0] + (np.arange(n) + 0.5) * (hi[0] - lo[0]) / n
-    ys = lo[1] + (np.arange(n) + 0.5) * (hi[1] - lo[1]) / n
-    X = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
-    inside = robot.in_statics_workspace(X)
-    from scipy.spatial import ConvexHull
+    if args.t_min > args.t_max:
+        raise ValueError(f"--t-min {args.t_min:g} N exceeds --t-max {_fmt_t(args.t_max)} N")
+    if not math.isfinite(args.t_min):
+        raise ValueError("--t-min must be finite")
+    W = force_set_from_args(args)
+    start = time.perf_counter()
+    grid = ws.evaluate_grid(robot, args.grid, margin=args.pad, force_set=W, t_min=args.t_min,
+                            t_max=args.t_max)
+    elapsed = time.perf_counter() - start
+    if grid.polygon_area <= 0:
+        raise ValueError("the robot's anchors are collinear: no base polygon to compare with")
+    tr = f"[{args.t_min:g}, {_fmt_t(args.t_max)}] N"
 
-    cell = (hi[0] - lo[0]) * (hi[1] - lo[1]) / n**2
-    area = ConvexHull(robot.anchors).volume
-    t = Table("areas", "Workspace areas (fraction of the base polygon)",
-              ["workspace", "area_m2", "fraction"])
-    t.add(workspace="statics", area_m2=float(inside.sum() * cell),
-          fraction=float(inside.sum() * cell / area))
-    meta = environment_metadata(robot=robot.name, grid=n)
-    return Report("workspace", meta, [t])
+    areas = Table("areas", "Workspace areas on the grid (fraction of the base polygon)",
+                  ["workspace", "definition", "cells", "area_m2", "fraction"])
+    areas.add(workspace="base polygon", definition="grid cells inside the anchors' hull",
+              cells=int(grid.inside.sum()), area_m2=float(grid.inside.sum()) * grid.cell_area,
+              fraction=float(grid.inside.sum()) * grid.cell_area / grid.polygon_area)
+    areas.add(workspace="statics", definition="every force with t > 0 (wrench closure)",
+              cells=int(grid["statics"].sum()), area_m2=grid.area("statics"),
+              fraction=grid.area_fraction("statics"))
+    areas.add(workspace="wrench-feasible", definition=f"{W.describe()}, t in {tr}",
+              cells=int(grid["feasible"].sum()), area_m2=grid.area("feasible"),
+              fraction=grid.area_fraction("feasible"))
+
+    metrics = Table("metrics", "Metric ranges over the grid poses inside the base polygon",
+                    ["metric", "unit", "poses", "min", "median", "max", "infinite"])
+    sel = grid.inside & grid.valid
+    for name in ("capacity_margin", "tension_factor", "condition_number", "singularity"):
+        v = grid[name][sel]
+        fin = v[np.isfinite(v)]
+        metrics.add(metric=ws.METRICS[name][0], unit=ws.METRICS[name][1] or "-",
+                    poses=int(v.size),
+                    min=float(fin.min()) if fin.size else None,
+                    median=float(np.median(fin)) if fin.size else None,
+                    max=float(fin.max()) if fin.size else None,
+                    infinite=int(np.count_nonzero(~np.isfinite(v))))
+
+    centre = robot.centroid
+    at = Table("centroid", f"At the centroid ({centre[0]:.4g}, {centre[1]:.4g}) m",
+               ["quantity", "unit", "value"])
+    Z = ws.available_forces(robot, centre, args.t_min, args.t_max)
+    at.add(quantity="wrench-feasible", unit="-",
+           value=bool(ws.wrench_feasible(robot, centre, W, args.t_min, args.t_max)))
+    at.add(quantity="capacity margin", unit="N", value=float(Z.margin(W)[0]))
+    at.add(quantity="tension factor", unit="-", value=float(ws.tension_factor(robot, centre)))
+    at.add(quantity="condition number of S", unit="-",
+           value=float(ws.condition_number(robot, centre)))
+    at.add(quantity="distance to singularity (7)", unit="-",
+           value=float(ws.singularity_distance(robot, centre)))
+    if bool(Z.bounded[0]):
+        at.add(quantity="available force set vertices", unit="-", value=len(Z.polygon(0)))
+
+    base = args.t_max if math.isfinite(args.t_max) else 5.0
+    levels = sorted({max(args.t_min, base * k) for k in (0.25, 0.5, 1.0, 2.0)} | {math.inf})
+    sweep = Table("t_max_sweep", f"Wrench-feasible workspace vs t_max ({W.describe()}, "
+                  f"t_min = {args.t_min:g} N, grid {max(args.grid // 2, 2)} per axis; "
+                  "'-' is +inf)",
+                  ["t_max_N", "unlimited", "fraction", "max_capacity_margin_N"])
+    fracs, prev, nested = [], None, True
+    for tm in levels:
+        gs = ws.evaluate_grid(robot, max(args.grid // 2, 2), margin=args.pad, force_set=W,
+                              t_min=args.t_min, t_max=tm, metrics=["feasible", "capacity_margin"])
+        m = gs["capacity_margin"][gs.valid]
+        sweep.add(t_max_N=tm, unlimited=math.isinf(tm), fraction=gs.area_fraction("feasible"),
+                  max_capacity_margin_N=float(m.max()) if m.size else None)
+        if prev is not None and np.any(prev & ~gs["feasible"]):
+            nested = False
+        prev = gs["feasible"]
+        fracs.append(gs.area_fraction("feasible"))
+
+    m, fz = grid["capacity_margin"], grid["feasible"]
+    claims = [
+        Claim("the capacity margin is >= 0 exactly where the pose is wrench-feasible",
+              bool(np.array_equal(fz[grid.valid], m[grid.valid] >= 0)),
+              f"{int(grid.valid.sum())} grid poses"),
+        Claim("the wrench-feasible workspace grows with t_max (nested sets)",
+              nested and fracs == sorted(fracs),
+              ", ".join(f"{_fmt_t(t)} N: {f:.4f}" for t, f in zip(levels, fracs, strict=True))),
+    ]
+    if W.contains_origin_in_interior():
+        claims.append(Claim(
+            "with 0 inside the force set, wrench-feasible poses are in the statics workspace",
+            not bool(np.any(fz & ~grid["statics"])),
+            f"{int(fz.sum())} feasible, {int(grid['statics'].sum())} statics cells"))
+
+    tables = [areas, metrics, at, sweep]
+    if args.plots is not None:
+        tables.append(_write_plots(args.plots, grid, Z, W))
+    meta = environment_metadata(
+        robot=robot.name, n_cables=robot.n_cables, force_set=W.describe(), t_min_N=args.t_min,
+        t_max_N=_fmt_t(args.t_max), grid=f"{args.grid} x {args.grid}",
+        grid_box_m=", ".join(f"{v:.4g}" for v in (grid.xs[0], grid.xs[-1], grid.ys[0],
+                                                   grid.ys[-1])),
+        grid_time_s=round(elapsed, 3),
+    )
+    return Report("workspace", meta, tables, claims)
+
+
+def _write_plots(folder: Path, grid: ws.WorkspaceGrid, Z: ws.AvailableForces,
+                 W: ws.ForceSet) -> Table:
+    from ..plotting import workspace as pw
+
+    t = Table("plots", f"Plots written to {folder}", ["file", "content"])
+    for name in grid.metrics:
+        path = pw.save_figure(pw.plot_workspace_map(grid, name), folder / f"{name}.png")
+        t.add(file=str(path), content=f"map: {ws.METRICS[name][0]}")
+    path = pw.save_figure(pw.plot_available_forces(Z, 0, W), folder / "available_forces.png")
+    t.add(file=str(path), content="available force set at the centroid, required set overlaid")
+    return t
