@@ -48,7 +48,8 @@ def test_json_report_plots_and_numbers(tmp_path):
     assert areas["statics"]["fraction"] == pytest.approx(g.area_fraction("statics"))
     assert areas["wrench-feasible"]["fraction"] == pytest.approx(g.area_fraction("feasible"))
     assert areas["wrench-feasible"]["cells"] == int(g["feasible"].sum())
-    assert 0 < areas["wrench-feasible"]["fraction"] < areas["statics"]["fraction"] <= 1.0
+    assert 0 < areas["wrench-feasible"]["fraction"] < areas["statics"]["fraction"]
+    assert areas["statics"]["fraction"] == pytest.approx(1.0)  # the whole square
     centre = {r["quantity"]: r["value"] for r in rows(rep, "centroid")["rows"]}
     # square centre, t in [0, 3]: diamond with apothem 3 N, so margin 3 - 0.8
     assert centre["capacity margin"] == pytest.approx(2.2)
