@@ -838,6 +838,13 @@ class WorkspaceGrid:
         """A metric as a masked array, masked where it is undefined (poses on anchors)."""
         return np.ma.masked_array(self[name], mask=~self.valid)
 
+    def save(self, path: object) -> None:
+        """Write the grid as a NumPy ``.npz`` archive: ``xs, ys, valid, inside, anchors, t_min,
+        t_max`` and one array per metric (read it back with :func:`numpy.load`)."""
+        np.savez(path, xs=self.xs, ys=self.ys, valid=self.valid, inside=self.inside,
+                 anchors=self.anchors, t_min=self.t_min, t_max=self.t_max,
+                 **{f"metric_{k}": v for k, v in self.metrics.items()})
+
     def area(self, name: str) -> float:
         """Area [m^2] of the poses where a boolean metric holds (count x cell area)."""
         if name not in _BOOL_METRICS:
@@ -854,7 +861,8 @@ class WorkspaceGrid:
 
     @property
     def area_fractions(self) -> dict[str, float]:
-        """Area fraction of every computed boolean metric, plus ``"grid"`` (the inside cells)."""
+        """Area fraction of every computed boolean metric, and of the grid cells inside the base
+        polygon (``"base polygon (grid)"``, 1 up to the grid's resolution)."""
         out = {"base polygon (grid)": float(np.count_nonzero(self.inside)) * self.cell_area
                / self.polygon_area} if self.polygon_area > 0 else {}
         out.update({k: self.area_fraction(k) for k in _BOOL_METRICS if k in self.metrics})
@@ -994,7 +1002,7 @@ def _cell_area(xs, ys, anchors, margin, bounds) -> float:
         b = (lo[0], hi[0], lo[1], hi[1])
     else:
         b = tuple(float(v) for v in bounds)
-    return (b[1] - b[0]) / xs.size * (b[3] - b[2]) / ys.size
+    return float((b[1] - b[0]) / xs.size * (b[3] - b[2]) / ys.size)
 
 
 def _cable_bounds(value: object, n: int, name: str, allow_inf: bool) -> np.ndarray:

@@ -66,8 +66,11 @@ def test_json_report_plots_and_numbers(tmp_path):
 
 
 def test_triangle_unlimited_tensions_match_statics_csv(tmp_path, capsys):
+    plots = tmp_path / "p"  # unbounded available set, +inf margins: the plots must cope
     assert main(["workspace", "--robot-preset", "triangle", "--grid", "20", "--force-box",
-                 "0.5", "0.3", "--t-max", "inf", "--format", "csv"]) == 0
+                 "0.5", "0.3", "--t-max", "inf", "--format", "csv", "--plots", str(plots)]) == 0
+    assert (plots / "available_forces.png").read_bytes()[:8] == PNG_MAGIC
+    assert (plots / "capacity_margin.png").read_bytes()[:8] == PNG_MAGIC
     text = capsys.readouterr().out
     blocks = {}
     for block in text.split("# table: ")[1:]:

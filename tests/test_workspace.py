@@ -352,6 +352,16 @@ def test_grid_result_shape_masks_and_area():
         g.area("tension_factor")
 
 
+def test_grid_save_round_trip(tmp_path):
+    g = ws.evaluate_grid(TRI, 12, force_set=ForceSet.disc(0.5), t_max=4.0)
+    g.save(tmp_path / "grid.npz")
+    with np.load(tmp_path / "grid.npz") as data:
+        np.testing.assert_array_equal(data["xs"], g.xs)
+        np.testing.assert_array_equal(data["metric_capacity_margin"], g["capacity_margin"])
+        np.testing.assert_array_equal(data["metric_feasible"], g["feasible"])
+        assert data["t_max"].tolist() == [4.0, 4.0, 4.0]
+
+
 def test_poses_on_anchors_are_masked_not_nan():
     a = SQ.anchors[2, 0]
     nx = 11
