@@ -145,7 +145,10 @@ class CableRobot:
         unknown = set(data) - {"name", "units", "anchors", "description"}
         if unknown:
             raise ValueError(f"unknown entries in robot description: {sorted(unknown)}")
-        return cls(data["anchors"], name=str(data.get("name", "robot")))
+        name = data.get("name", "robot")
+        if not isinstance(name, str):
+            raise ValueError(f"robot name must be a string, got {name!r}")
+        return cls(data["anchors"], name=name)
 
     def save(self, path: str | Path) -> Path:
         """Write the model as TOML (``.toml``) or JSON (any other suffix)."""
