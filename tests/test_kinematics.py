@@ -442,7 +442,7 @@ def test_singularity_measure_bad_pairs(triangle):
 coord = st.floats(-1.0, 1.0, allow_nan=False)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=200, deadline=None, derandomize=True)
 @given(
     anchors=st.lists(st.tuples(coord, coord), min_size=3, max_size=6),
     x=st.tuples(coord, coord),

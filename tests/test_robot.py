@@ -197,6 +197,7 @@ def test_hand_written_files_load(tmp_path):
         ("a.toml", "anchors = [[0, 0], [1, 1], [2, 2]]\n", "lie on one line"),
         ("a.json", '{"anchors": [[0, 0], [1, NaN], [0, 1]]}', "finite"),
         ("a.json", '{"anchors": [[0, 0, 1], [1, 0, 1]]}', r"shape \(n, 2\)"),
+        ("a.toml", "name = 7\nanchors = [[0, 0], [1, 0]]\n", "name must be a string, got 7"),
     ],
 )
 def test_bad_files_raise_value_error_naming_the_file(tmp_path, name, content, msg):
@@ -220,7 +221,7 @@ def test_unreadable_files_raise_value_error(tmp_path):
 finite = st.floats(-10.0, 10.0, allow_nan=False, width=64)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=100, deadline=None, derandomize=True)
 @given(
     anchors=arrays(np.float64, st.tuples(st.integers(2, 6), st.just(2)), elements=finite),
     name=st.text(max_size=20),
