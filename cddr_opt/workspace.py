@@ -854,7 +854,11 @@ class WorkspaceGrid:
         return float(np.count_nonzero(self[name] & self.valid)) * self.cell_area
 
     def area_fraction(self, name: str) -> float:
-        """:meth:`area` divided by the area of the base polygon [-]."""
+        """:meth:`area` divided by the area of the base polygon [-].
+
+        Poses outside the base polygon count too (a force set that excludes the zero force, such
+        as a weight, can be feasible there), so the fraction may exceed 1 on a padded grid.
+        """
         if self.polygon_area <= 0:
             raise ValueError("the anchors are collinear: the base polygon has no area")
         return self.area(name) / self.polygon_area

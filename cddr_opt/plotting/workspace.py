@@ -192,12 +192,13 @@ def plot_available_forces(Z: AvailableForces, i: int = 0, force_set: object = No
     ax.set_aspect("equal")
     ax.set_xlabel("$f_x$ [N]")
     ax.set_ylabel("$f_y$ [N]")
-    ax.legend(loc="upper left", fontsize=7, framealpha=0.9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=7, framealpha=0.9)
     if title is None:
         lo, hi = np.unique(Z.t_min[i]), np.unique(Z.t_max[i])
         hs = ("inf" if np.isinf(hi[0]) else f"{hi[0]:g}") if hi.size == 1 else "per cable"
         ls = f"{lo[0]:g}" if lo.size == 1 else "per cable"
-        title = (f"available forces at x = ({Z.x[i, 0]:.3g}, {Z.x[i, 1]:.3g}) m, "
+        xi = np.where(np.abs(Z.x[i]) < 1e-12, 0.0, Z.x[i])
+        title = (f"available forces at x = ({xi[0]:.3g}, {xi[1]:.3g}) m, "
                  f"t in [{ls}, {hs}] N")
     ax.set_title(title, fontsize=10)
     return fig
