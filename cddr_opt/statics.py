@@ -81,6 +81,11 @@ def kernel_sign_test(anchors: np.ndarray, x: object, tol: float = 1e-12):
     A strict inequality: a zero component (a pose on an edge) fails the test (section 4.2.1).
     A pose on an anchor (a vertex of the polygon, where (12) is undefined) also fails it.
     """
+    if anchors.shape[0] != 3:
+        raise ValueError(
+            f"the kernel-sign test (11)-(12) is for 3 cables, got {anchors.shape[0]}; "
+            "use in_statics_workspace for any n"
+        )
     X, single = as_poses(x)
     _, _, at = _pose_vectors(anchors, X)
     off = ~np.any(at, axis=1)

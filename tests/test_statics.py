@@ -116,8 +116,9 @@ def test_kernel_vector_signs_in_the_triangle(triangle, interior_poses):
 def test_kernel_vector_needs_three_cables(square):
     with pytest.raises(ValueError, match=r"one degree of redundancy \(3 cables\), got 4"):
         square.kernel_vector([0.0, 0.0])
-    with pytest.raises(ValueError, match="3 cables"):
-        stat.kernel_sign_test(square.anchors, [0.0, 0.0])
+    for x in ([0.0, 0.0], square.anchors):  # also when every pose is on an anchor
+        with pytest.raises(ValueError, match=r"kernel-sign test .* is for 3 cables, got 4"):
+            stat.kernel_sign_test(square.anchors, x)
 
 
 # ---------------------------------------------------------------------------- (15)-(18)
