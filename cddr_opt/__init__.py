@@ -16,6 +16,18 @@ from .allocation import (
 )
 from .kinematics import InconsistentLengthsError, SingularPoseError
 from .robot import PAPER_SQUARE_SIDE, PAPER_TRIANGLE_SIDE, CableRobot
+from .workspace import (
+    AvailableForces,
+    ForceSet,
+    WorkspaceGrid,
+    available_forces,
+    capacity_margin,
+    condition_number,
+    evaluate_grid,
+    singularity_distance,
+    tension_factor,
+    wrench_feasible,
+)
 
 __version__ = "0.1.0"
 
@@ -24,14 +36,24 @@ __all__ = [
     "PAPER_TRIANGLE_SIDE",
     "Allocation",
     "AllocationProblem",
+    "AvailableForces",
     "CableRobot",
+    "ForceSet",
     "InconsistentLengthsError",
     "MethodOutput",
     "SingularPoseError",
     "Status",
+    "WorkspaceGrid",
     "__version__",
     "allocate",
+    "available_forces",
     "available_methods",
+    "capacity_margin",
+    "condition_number",
+    "evaluate_grid",
     "method_info",
     "register_method",
+    "singularity_distance",
+    "tension_factor",
+    "wrench_feasible",
 ]
