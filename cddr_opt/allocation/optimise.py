@@ -50,7 +50,7 @@ TIGHT_QP_OPTIONS: dict[str, dict[str, Any]] = {
     "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200000},
     "clarabel": {"tol_gap_abs": 1e-11, "tol_gap_rel": 1e-11, "tol_feas": 1e-11},
     "daqp": {"primal_tol": 1e-10, "dual_tol": 1e-10},
-    "proxqp": {"eps_abs": 1e-11, "eps_rel": 0.0},
+    "proxqp": {"eps_abs": 1e-11, "eps_rel": 0.0, "max_iter": 1000},
     "quadprog": {},
     "highs": {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
     "scs": {"eps_abs": 1e-11, "eps_rel": 1e-11, "max_iters": 200000},
