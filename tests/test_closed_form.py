@@ -142,6 +142,42 @@ def test_hand_square_centre():
     assert available_force_margin(p.S, p.force, p.t_min, p.t_max)[0] == pytest.approx(-2.0)
 
 
+def test_improved_can_fail_where_tensions_exist():
+    """The paper's triangle, bounds [0, 20] x [0, 10] x [1, 5]: basic gives (3.87, 10.98, 7.14);
+    cable 3 breaks its bound most (2.14 N > 0.98 N) and is fixed at 5 N, after which cable 2
+    needs 10.35 N > 10 N. The centred QP optimum holds cable 2 at 10 N and leaves cable 3 free
+    (3.79 N): a heuristic failure, reported as 'bounds exceeded', not 'infeasible'."""
+    tri = CableRobot.paper_triangle()
+    x, f = np.array([-0.144, 0.183]), np.array([8.976, -2.868])
+    lo, hi = np.array([0.0, 0.0, 1.0]), np.array([20.0, 10.0, 5.0])
+    a = allocate(tri, x, f, "closed-form", lo, hi)
+    assert a.status == "bounds exceeded"
+    assert a.extras["fixed"][0].tolist() == [False, False, True]
+    S = tri.structure_matrix(x)[None]
+    assert feasible_reference(S, f[None], lo[None], hi[None])[0]
+    tm = 0.5 * (lo + hi)
+    ref = qp_reference(S, f[None] - S[0] @ tm, (lo - tm)[None], (hi - tm)[None])[0] + tm
+    assert ref[1] == pytest.approx(10.0) and lo[2] < ref[2] < hi[2]
+
+
+def test_improved_need_not_be_the_centred_optimum():
+    """A random 4-cable layout where basic breaks cable 2's lower bound (1.17 < 3.03 N) most and
+    cable 4's upper bound (9.75 > 8.27 N); improved fixes both, while the centred QP optimum
+    holds only cable 4 at its bound: valid, but ||t - t_m||^2 = 358.72 > 357.96 N^2."""
+    robot = CableRobot(np.array([[0.84245823, 0.16862607], [0.93829686, -0.2388592],
+                                 [-0.94546048, 0.32907954], [-0.90440405, 0.03473884]]))
+    x, f = np.array([-0.31325252, 0.2288728]), np.array([-7.73969259, -0.83374938])
+    lo = np.array([4.84820545, 3.03108617, 2.53717677, 2.56878735])
+    hi = np.array([63.74113762, 23.19357648, 27.55131872, 8.26838003])
+    a = allocate(robot, x, f, "closed-form", lo, hi)
+    assert a.status == "feasible" and a.extras["fixed"][0].tolist() == [False, True, False, True]
+    S, tm = robot.structure_matrix(x)[None], 0.5 * (lo + hi)
+    ref = qp_reference(S, f[None] - S[0] @ tm, (lo - tm)[None], (hi - tm)[None])[0] + tm
+    assert ref[1] > lo[1] + 0.2 and ref[3] == pytest.approx(hi[3])
+    assert a.objective == pytest.approx(358.7178, abs=1e-3)
+    assert np.sum((ref - tm) ** 2) == pytest.approx(357.9553, abs=1e-3)
+
+
 # ------------------------------------------------------------------------------ references
 @pytest.fixture(scope="module")
 def batches():

@@ -27,9 +27,10 @@ possible to a reference tension ``t_m`` (the middle of the admissible range):
   *improved is feasible wherever basic is*. It is a heuristic, not an optimiser: the cable with
   the largest violation is not always one the optimum holds at a bound, so the method can fail
   (status ``bounds exceeded``) on poses where feasible tensions exist, and where it succeeds
-  after fixing cables its answer is in general not the minimiser of ``||t - t_m||^2`` on the
-  feasible set. The registry therefore marks ``"closed-form"`` as ``optimal=False`` and its
-  feasible answers have status ``feasible``.
+  after fixing cables its answer need not be the minimiser of ``||t - t_m||^2`` on the feasible
+  set; on random poses it usually is (it fixes the right cables). ``tests/test_closed_form.py``
+  pins one pose of each kind. The registry therefore marks ``"closed-form"`` as
+  ``optimal=False`` and its feasible answers have status ``feasible``.
 
 Unbounded ``t_max``. The reference ``t_m = (t_min + t_max)/2`` needs finite upper bounds. With an
 infinite ``t_max`` the method raises a ValueError unless the caller gives the reference
