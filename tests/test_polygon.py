@@ -75,7 +75,7 @@ def qp_min_norm(S, f, lo, hi, ref=None):
     return tt if kkt else t
 
 
-def random_layout(rng, n=4):
+def random_robot(rng, n=4):
     """Random anchors in [-1, 1]^2, well separated and not collinear."""
     while True:
         A = rng.uniform(-1.0, 1.0, size=(n, 2))
@@ -123,7 +123,7 @@ def _cases():
     rng = np.random.default_rng(20150601)
     out = [(CableRobot.paper_square(), *random_batch(rng, CableRobot.paper_square(), 160))]
     for _ in range(16):
-        robot = random_layout(rng)
+        robot = random_robot(rng)
         out.append((robot, *random_batch(rng, robot, 15)))
     return out
 
@@ -373,7 +373,7 @@ def test_extras_and_single_pose(centre):
 def test_property_valid_or_lp_infeasible(seed, obj, unbounded):
     """Random layout, pose, force, bounds: valid tensions iff HiGHS finds the pose feasible."""
     rng = np.random.default_rng(seed)
-    robot = random_layout(rng)
+    robot = random_robot(rng)
     X, F, lo, hi = random_batch(rng, robot, 1, inf_frac=0.0)
     if unbounded and obj != "centroid":
         hi = np.full_like(hi, np.inf)
