@@ -11,6 +11,7 @@ import argparse
 import importlib
 import sys
 from pathlib import Path
+from typing import NoReturn
 
 from .report import FORMATS
 
@@ -24,6 +25,13 @@ class CliError(Exception):
     """A user error: printed as one line, exit status 2."""
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (and exit status 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
 def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=FORMATS, default="markdown",
                    help="output format (default: markdown, printed)")
@@ -32,7 +40,7 @@ def _add_common(p: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="cddr-bench",
         description="Benchmarks of planar cable-direct-driven robots (Williams & Gallina 2001 "
         "and beyond): the paper's 3- vs 4-cable study, tension-allocation methods compared, "
@@ -67,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"cddr-bench {args.command}: wrote {args.out}", file=sys.stderr)
         else:
             sys.stdout.write(text)
-    except (CliError, ValueError, TypeError, OSError) as exc:
+    except (CliError, ValueError, TypeError, OSError, ImportError) as exc:
         print(f"cddr-bench {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

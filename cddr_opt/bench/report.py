@@ -7,11 +7,15 @@ JSON schema (``schema = "cddr-opt.report/1"``)::
 
     {"schema": "cddr-opt.report/1", "command": str, "metadata": {...},
      "tables": [{"name": str, "title": str, "columns": [str, ...],
-                 "rows": [{column: value, ...}, ...]}, ...],
+                 "rows": [{column: value, ...}, ...], "notes": str}, ...],
      "claims": [{"claim": str, "holds": bool, "detail": str}, ...]}
 
-CSV: one block per table, a line ``# table: <name>`` then a header row and the data rows;
-metadata lines start with ``# ``.
+Values are numbers, strings, booleans or ``null`` (a non-finite or missing number). ``notes``
+(possibly empty) states conventions the numbers depend on (units, signs).
+
+CSV: one block per table, a line ``# table: <name>`` (then ``# notes: ...`` if any) then a
+header row and the data rows; metadata lines start with ``# ``; the claims come last as a table
+named ``claims``.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ class Table:
     title: str
     columns: list[str]
     rows: list[dict[str, Any]] = field(default_factory=list)
+    notes: str = ""
 
     def add(self, **row: Any) -> None:
         missing = set(self.columns) - set(row)
@@ -79,7 +84,8 @@ class Report:
             "command": self.command,
             "metadata": self.metadata,
             "tables": [
-                {"name": t.name, "title": t.title, "columns": t.columns, "rows": t.rows}
+                {"name": t.name, "title": t.title, "columns": t.columns, "rows": t.rows,
+                 "notes": t.notes}
                 for t in self.tables
             ],
             "claims": [{"claim": c.claim, "holds": bool(c.holds), "detail": c.detail}
@@ -102,6 +108,8 @@ class Report:
             buf.write(f"# {k}: {v}\n")
         for t in self.tables:
             buf.write(f"# table: {t.name}\n")
+            if t.notes:
+                buf.write(f"# notes: {' '.join(t.notes.split())}\n")
             w = csv.DictWriter(buf, fieldnames=t.columns, lineterminator="\n")
             w.writeheader()
             for r in t.rows:
@@ -117,16 +125,20 @@ class Report:
     def _markdown(self) -> str:
         out = [f"# cddr-bench {self.command}", ""]
         for t in self.tables:
-            out += [f"## {t.title}", "", "| " + " | ".join(t.columns) + " |",
+            out += [f"## {t.title}", ""]
+            if t.notes:
+                out += [t.notes, ""]
+            out += ["| " + " | ".join(map(_cell, t.columns)) + " |",
                     "|" + "|".join("---" for _ in t.columns) + "|"]
             for r in t.rows:
-                out.append("| " + " | ".join(_fmt(r[c]) for c in t.columns) + " |")
+                out.append("| " + " | ".join(_cell(_fmt(r[c])) for c in t.columns) + " |")
             out.append("")
         if self.claims:
             out += ["## Claims checked on the computed data", "", "| claim | holds | detail |",
                     "|---|---|---|"]
             for c in self.claims:
-                out.append(f"| {c.claim} | {'yes' if c.holds else 'NO'} | {c.detail} |")
+                out.append(f"| {_cell(c.claim)} | {'yes' if c.holds else 'NO'} | "
+                           f"{_cell(c.detail)} |")
             out.append("")
         meta = ", ".join(f"{k}={v}" for k, v in self.metadata.items())
         out += [f"<sub>{meta}</sub>", ""]
@@ -142,7 +154,13 @@ def _plain(v: Any) -> Any:
     return v
 
 
+def _cell(text: str) -> str:
+    """A Markdown table cell: pipes escaped, no line breaks."""
+    return " ".join(str(text).split()).replace("|", "\\|")
+
+
 def _fmt(v: Any) -> str:
+    """Five significant digits; scientific notation below 1e-3 and from 1e7."""
     if v is None:
         return "-"
     if isinstance(v, bool):
@@ -151,7 +169,9 @@ def _fmt(v: Any) -> str:
         if v == 0:
             return "0"
         a = abs(v)
-        return f"{v:.3e}" if (a < 1e-3 or a >= 1e6) else f"{v:.4f}"
+        if a < 1e-3 or a >= 1e7:
+            return f"{v:.3e}"
+        return f"{v:.0f}" if a >= 1e4 else f"{v:.5g}"
     return str(v)
 
 
