@@ -110,7 +110,8 @@ def build_report(study: PaperStudy, command: str = "paper", **meta: object) -> R
     backends = sorted({fr.allocation.backend for r in study.robots for fr in r.runs})
     report = Report(command, environment_metadata(
         method=study.method, backend=",".join(backends), t_min=study.t_min,
-        t_max=study.t_max, radius_m=study.radius, step_deg=study.step_deg,
+        t_max=study.t_max if math.isfinite(study.t_max) else "inf", radius_m=study.radius,
+        step_deg=study.step_deg,
         speed_m_s=study.speed, robots=", ".join(f"{r.name} ({r.n_cables} cables)"
                                                 for r in study.robots),
         **meta,
