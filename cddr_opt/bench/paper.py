@@ -50,8 +50,10 @@ def _float(text: str) -> float:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    from ..allocation import available_methods
+
     p.add_argument("--method", default="paper",
-                   help="allocation method (default: paper; see 'cddr-bench methods')")
+                   help=f"allocation method: {', '.join(available_methods())} (default: paper)")
     p.add_argument("--solver", default=None, metavar="NAME",
                    help="backend for methods with a solver= option (e.g. --method qp "
                    "--solver osqp)")

@@ -355,7 +355,10 @@ def _force_run(
     robot: CableRobot, phi: np.ndarray, X: np.ndarray, time: np.ndarray, rates: np.ndarray,
     force: np.ndarray, method: str, t_min: float, t_max: float, options: dict,
 ) -> ForceRun:
-    alloc = allocate(robot, X, force, method=method, t_min=t_min, t_max=t_max, **options)
+    try:
+        alloc = allocate(robot, X, force, method=method, t_min=t_min, t_max=t_max, **options)
+    except ValueError as exc:  # say which robot of the study could not be served
+        raise ValueError(f"robot {robot.name!r}: {exc}") from exc
     T = alloc.tensions
     feas = np.asarray(alloc.feasible, dtype=bool)
     norm1 = np.where(feas, np.abs(T).sum(axis=1), np.nan)
