@@ -1,0 +1,1309 @@
+"""Exact vectorised tension-allocation kernels for planar robots (two force equations).
+
+Every pose of a batch is the problem
+
+    S t = f  (8)-(9),   t_min <= t <= t_max        (t_max may be inf)
+
+with ``S`` the ``2 x n`` structure matrix, and one of three objectives:
+
+* :func:`min_norm2` -- bounded (weighted) minimum 2-norm: ``min sum_i w_i^2 (t_i - r_i)^2``;
+* :func:`min_norm1` -- bounded minimum 1-norm, or any linear cost ``min c^T t``;
+* :func:`min_inf` -- minimum largest tension ``min max_i t_i``.
+
+All three are *exact*: each answer carries a certificate that is checked before the pose is
+called ``OPTIMAL`` (the dual multipliers ``lambda`` of ``S t = f``), and infeasible poses are
+detected by an exact planar test (:func:`feasible`), never returned as tensions. The kernels are
+pure array functions (no robot, no registry): ``S`` ``(N, 2, n)``, ``f`` ``(N, 2)``, bounds
+broadcastable to ``(N, n)``. Batches are processed in chunks of ``chunk`` poses with the cables
+along the first axis, so that every operation is a vector operation over poses and memory stays
+small.
+
+Why the problems are small. ``S`` has two rows, so each problem has a two-dimensional dual:
+
+* Minimum 2-norm. For a multiplier ``lambda`` the Lagrangian's minimiser over the box is
+  ``t(lambda) = clip(r + S^T lambda / w^2, t_min, t_max)``, and ``q(lambda)`` (the dual) is
+  concave, piecewise quadratic, with gradient ``f - S t(lambda)``. Any ``lambda`` with
+  ``S t(lambda) = f`` is optimal and ``t(lambda)`` is the unique optimum: the bounds and the sign
+  conditions of the KKT system hold by construction, so the residual ``|S t(lambda) - f|`` is the
+  whole certificate. A semismooth Newton method on ``lambda`` solves, in each step, the 2x2
+  linear system of the current active set exactly, so it stops (residual at rounding level) as
+  soon as the active set is right; an exact line search on the piecewise-quadratic ``q`` keeps
+  it globally convergent. Poses it does not finish in ``max_iter`` steps go to an exact finite
+  fallback that enumerates active sets (see :func:`_enumerate_norm2`).
+* Linear cost. The LP dual ``max_lambda q(lambda)``, ``q(lambda) = f^T lambda + sum_i
+  min_{t_i in [t_min_i, t_max_i]} (c_i - s_i^T lambda) t_i``, is concave and piecewise linear
+  with breaklines ``s_i^T lambda = c_i``, so its maximum is attained at a vertex of their
+  arrangement: a *basis* ``{j, k}`` with ``S_B^T lambda = c_B``. All ``C(n, 2)`` vertices are
+  evaluated at once; the best one gives ``lambda*``, each non-basic cable sits at ``t_min``
+  (positive reduced cost) or ``t_max`` (negative), and the basic pair solves a 2x2 system.
+  Ties (zero reduced costs off the basis: alternative optima) are resolved exactly by choosing,
+  among the optimal tensions, the minimum 2-norm ones (a :func:`min_norm2` sub-problem).
+* Minimum largest tension. ``max_i t_i <= tau`` is feasible iff ``f`` lies in the zonotope
+  ``S [t_min, min(t_max, tau)]``; its support function along each edge normal is piecewise
+  linear and non-decreasing in ``tau``, so the smallest ``tau`` is found exactly by inverting
+  ``2n + 2`` piecewise-linear functions, and the tensions are the minimum 2-norm ones with
+  ``t <= tau``.
+
+Units: tensions and forces in newtons [N]; ``S`` is dimensionless (unit columns ``-L_hat_i``
+for a cable robot, but any finite ``2 x n`` matrix is accepted).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from .core import FAILED, INFEASIBLE, OPTIMAL, UNBOUNDED
+
+__all__ = [
+    "DEFAULT_CHUNK",
+    "DEFAULT_TOL",
+    "BatchSolution",
+    "feasible",
+    "kkt_residual_norm2",
+    "lp_certificate",
+    "min_inf",
+    "min_norm1",
+    "min_norm2",
+]
+
+#: Poses per chunk: the working arrays of one chunk stay in the CPU cache.
+DEFAULT_CHUNK = 8192
+#: Relative tolerance of every certificate: residual ``|S t - f|_1 <= tol * scale`` with
+#: ``scale = |f|_1 + sum_i |s_i|_1 |t_i|`` [N], the bounds holding exactly. An answer is thus the
+#: exact optimum for a force within ``tol * scale`` of ``f`` (a backward error). Typical
+#: residuals are at rounding level (~1e-16): a Newton step in the right active set is exact, and
+#: answers above ``1e-3 * tol`` get one more (polishing) step. The tolerance only matters in
+#: degenerate poses (``f`` on the boundary of the feasible set with nearly parallel cables),
+#: where ``cond(H) * eps`` is the attainable accuracy.
+DEFAULT_TOL = 1e-10
+#: Two cable directions whose cross product is below this (relative) are treated as parallel.
+_PARALLEL_TOL = 1e-13
+#: Relative size of a reduced cost below which it counts as zero (a tie between optima).
+_TIE_TOL = 1e-10
+#: Iteration at which the Newton method tests the poses it has not finished for feasibility.
+_FEAS_CHECK_ITER = 3
+
+
+# ============================================================================ results
+@dataclass(frozen=True)
+class BatchSolution:
+    """The answer of a batch kernel, one row per pose.
+
+    Attributes
+    ----------
+    tensions : ndarray ``(N, n)``
+        Optimal tensions [N]; NaN rows where the status is not ``OPTIMAL``.
+    status : ndarray ``(N,)`` int8
+        Codes of :class:`~cddr_opt.allocation.core.Status`: ``OPTIMAL``, ``INFEASIBLE``,
+        ``UNBOUNDED`` (linear cost only) or ``FAILED``.
+    objective : ndarray ``(N,)``
+        The kernel's objective at the answer (NaN where none).
+    dual : ndarray ``(N, 2)``
+        Multipliers ``lambda`` of ``S t = f``: the certificate (NaN where none). For
+        :func:`min_norm2`, ``t = clip(t_ref + S^T lambda / w^2, t_min, t_max)`` and the
+        objective's gradient with respect to ``f`` is ``2 lambda``; for :func:`min_norm1` and
+        :func:`min_inf` the gradient is ``lambda`` [N/N].
+    iterations : ndarray ``(N,)`` int
+        Newton steps (:func:`min_norm2`) or bases tried (:func:`min_norm1`).
+    """
+
+    tensions: np.ndarray
+    status: np.ndarray
+    objective: np.ndarray
+    dual: np.ndarray
+    iterations: np.ndarray
+
+    @property
+    def optimal(self) -> np.ndarray:
+        """Boolean mask of the poses solved to optimality."""
+        return self.status == OPTIMAL
+
+    @property
+    def n_poses(self) -> int:
+        return int(self.status.shape[0])
+
+
+# ============================================================================ inputs
+class _PerCable:
+    """An input broadcastable to ``(N, n)``, kept as one ``(n, 1)`` column when every pose shares
+    it, else as an ``(N, n)`` array; :meth:`cols` returns the cable-major ``(n, m)`` chunk."""
+
+    __slots__ = ("data", "shared")
+
+    def __init__(self, value: object, N: int, n: int, name: str) -> None:
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(f"{name} must be a number or an array of numbers") from None
+        if arr.ndim > 2:
+            raise ValueError(f"{name} must be broadcastable to ({N}, {n}), got shape {arr.shape}")
+        try:
+            np.broadcast_shapes(arr.shape, (N, n))
+        except ValueError:
+            raise ValueError(
+                f"{name} must be broadcastable to ({N}, {n}), got shape {arr.shape}"
+            ) from None
+        if arr.ndim < 2 or arr.shape[0] == 1:
+            self.shared = True
+            self.data = np.ascontiguousarray(np.broadcast_to(arr, (1, n)).T)
+        else:
+            self.shared = False
+            self.data = np.broadcast_to(arr, (N, n))
+
+    def rows(self) -> np.ndarray:
+        """The ``(N, n)`` (broadcast) view."""
+        return self.data.T if self.shared else self.data
+
+    def cols(self, i0: int, i1: int) -> np.ndarray:
+        if self.shared:
+            return self.data
+        return np.ascontiguousarray(self.data[i0:i1].T)
+
+    def check(self, name: str, *, allow_inf: bool = False, positive: bool = False) -> None:
+        d = self.data
+        if np.isnan(d).any():
+            raise ValueError(f"{name} contains NaN")
+        if allow_inf:
+            if (d == -np.inf).any():
+                raise ValueError(f"{name} cannot be -inf")
+        elif not np.isfinite(d).all():
+            raise ValueError(f"{name} must be finite")
+        if positive and not (d > 0).all():
+            raise ValueError(f"{name} must be positive (got {d.min():g})")
+
+
+def _as_structure(S: object) -> np.ndarray:
+    try:
+        arr = np.asarray(S, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("S must be an array of numbers") from None
+    if arr.ndim != 3 or arr.shape[1] != 2:
+        raise ValueError(f"S must have shape (N, 2, n), got {arr.shape}")
+    if arr.shape[2] < 2:
+        raise ValueError(f"S needs at least 2 columns (cables), got {arr.shape[2]}")
+    if not np.isfinite(arr).all():
+        raise ValueError("S must be finite")
+    return arr
+
+
+def _as_force(f: object, N: int) -> np.ndarray:
+    try:
+        arr = np.asarray(f, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("f must be an array of numbers") from None
+    if arr.shape == (2,):
+        arr = np.broadcast_to(arr, (N, 2))
+    elif arr.shape == (1, 2):
+        arr = np.broadcast_to(arr, (N, 2))
+    elif arr.shape != (N, 2):
+        raise ValueError(f"f must have shape (2,) or ({N}, 2), got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError("f must be finite")
+    return arr
+
+
+def _check_chunk(chunk: object) -> int:
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
+    return int(chunk)
+
+
+def _check_tol(tol: object) -> float:
+    if not isinstance(tol, (int, float)) or not (0 < tol < 1e-3):
+        raise ValueError(f"tol must be a number in (0, 1e-3), got {tol!r}")
+    return float(tol)
+
+
+class _Inputs:
+    """Validated inputs shared by the kernels."""
+
+    def __init__(self, S: object, f: object, t_min: object, t_max: object) -> None:
+        self.S = _as_structure(S)
+        self.N, _, self.n = self.S.shape
+        self.f = _as_force(f, self.N)
+        self.t_min = _PerCable(t_min, self.N, self.n, "t_min")
+        self.t_min.check("t_min")
+        self.t_max = _PerCable(t_max, self.N, self.n, "t_max")
+        self.t_max.check("t_max", allow_inf=True)
+        if (self.t_min.rows() > self.t_max.rows()).any():
+            raise ValueError("t_min > t_max for some cable")
+
+    def chunk(self, i0: int, i1: int) -> tuple[np.ndarray, ...]:
+        S = self.S[i0:i1]
+        S0 = np.ascontiguousarray(S[:, 0, :].T)
+        S1 = np.ascontiguousarray(S[:, 1, :].T)
+        f0 = np.ascontiguousarray(self.f[i0:i1, 0])
+        f1 = np.ascontiguousarray(self.f[i0:i1, 1])
+        return S0, S1, f0, f1, self.t_min.cols(i0, i1), self.t_max.cols(i0, i1)
+
+
+def _sub(a: np.ndarray | None, sel: np.ndarray, shared: bool) -> np.ndarray | None:
+    """Select poses (last axis) of a per-pose array; shared ``(n, 1)`` columns pass through."""
+    if a is None or shared:
+        return a
+    return a[..., sel]
+
+
+def _run_chunks(inp: _Inputs, chunk: int, solve_chunk) -> tuple[np.ndarray, ...]:
+    """Call ``solve_chunk(i0, i1, S0, S1, f0, f1, lo, hi) -> (status, T, LAM, IT)`` (cable-major
+    outputs) on each chunk and gather ``T (N, n), status (N,), LAM (N, 2), IT (N,)``."""
+    N, n = inp.N, inp.n
+    T = np.empty((N, n))
+    status = np.empty(N, dtype=np.int8)
+    LAM = np.empty((N, 2))
+    IT = np.empty(N, dtype=np.int64)
+    for i0 in range(0, N, chunk):
+        i1 = min(i0 + chunk, N)
+        with np.errstate(all="ignore"):  # non-finite values are handled explicitly
+            st, Tc, Lc, Ic = solve_chunk(i0, i1, *inp.chunk(i0, i1))
+        status[i0:i1] = st
+        T[i0:i1] = Tc.T
+        LAM[i0:i1] = Lc.T
+        IT[i0:i1] = Ic
+    return T, status, LAM, IT
+
+
+# ============================================================================ feasibility
+def _directions(S0: np.ndarray, S1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Test directions ``nu_k`` of the zonotope ``S [t_min, t_max]``: the ``2n`` edge normals
+    ``+-perp(s_k)`` and ``+-s_1`` (needed only where all columns are parallel). ``(K, m)``."""
+    V0 = np.concatenate([-S1, S1, S0[:1], -S0[:1]])
+    V1 = np.concatenate([S0, -S0, S1[:1], -S1[:1]])
+    return V0, V1
+
+
+def _support_terms(S0, S1, g0, g1):
+    """Projections for the support-function test of ``g`` in ``Z = sum_i [0, D_i] s_i``.
+
+    Returns ``y`` ``(K, m)`` (``nu_k . g``), ``p`` ``(K, n, m)`` (``max(nu_k . s_i, 0)``, with
+    projections below the parallel tolerance set to 0), the directions' norms ``(K, m)`` and the
+    cables' norms ``(n, m)``.
+    """
+    V0, V1 = _directions(S0, S1)
+    proj = V0[:, None] * S0[None] + V1[:, None] * S1[None]  # (K, n, m); exact 0 on k = i
+    vn = np.hypot(V0, V1)
+    sn = np.hypot(S0, S1)
+    p = np.where(proj > _PARALLEL_TOL * vn[:, None] * sn[None], proj, 0.0)
+    y = V0 * g0 + V1 * g1
+    return y, p, vn, sn
+
+
+def _feasible_cols(S0, S1, f0, f1, lo, hi, rtol):
+    """Exact test ``f in S [lo, hi]`` for a chunk in cable-major layout; ``(m,)`` bool."""
+    g0 = f0 - (S0 * lo).sum(0)
+    g1 = f1 - (S1 * lo).sum(0)
+    D = hi - lo
+    inf = np.isinf(D)
+    Dfin = np.where(inf, 0.0, D)
+    y, p, vn, sn = _support_terms(S0, S1, g0, g1)
+    rhs = (p * Dfin[None]).sum(1)
+    unbounded = ((p > 0) & inf[None]).any(1) if inf.any() else False
+    scale = _force_scale(f0, f1, sn, lo, Dfin)
+    ok = (y <= rhs + rtol * vn * scale) | unbounded
+    return ok.all(0)
+
+
+def feasible(
+    S: object, f: object, t_min: object, t_max: object, *, tol: float = DEFAULT_TOL,
+    chunk: int = DEFAULT_CHUNK,
+) -> np.ndarray:
+    """Whether some ``t_min <= t <= t_max`` gives ``S t = f``, for each pose (exact).
+
+    ``f`` must lie in the zonotope ``S t_min + sum_i [0, t_max_i - t_min_i] s_i``: a convex
+    polygon (unbounded when some ``t_max_i`` are infinite) whose edges are parallel to columns of
+    ``S``. So ``f`` is inside iff ``nu . f <= h(nu)`` for the ``2n`` edge normals
+    ``nu = +-perp(s_k)``, with the support function ``h(nu) = nu . S t_min + sum_i (t_max_i -
+    t_min_i) max(nu . s_i, 0)`` (``+inf`` when an unbounded cable has ``nu . s_i > 0``).
+
+    Parameters
+    ----------
+    S : ``(N, 2, n)`` structure matrices (9).
+    f : ``(N, 2)`` or ``(2,)`` forces [N].
+    t_min, t_max : bounds [N] broadcastable to ``(N, n)``; ``t_max`` may be ``inf``.
+    tol : relative tolerance (of the force scale ``|f| + sum_i |s_i| t_i``) for points on the
+        boundary.
+
+    Returns
+    -------
+    ndarray ``(N,)`` of bool.
+    """
+    inp = _Inputs(S, f, t_min, t_max)
+    tol = _check_tol(tol)
+    chunk = _check_chunk(chunk)
+    out = np.empty(inp.N, dtype=bool)
+    for i0 in range(0, inp.N, chunk):
+        i1 = min(i0 + chunk, inp.N)
+        out[i0:i1] = _feasible_cols(*inp.chunk(i0, i1), tol)
+    return out
+
+
+# ============================================================================ min 2-norm
+class _Norm2Chunk:
+    """Cable-major data of one chunk of the min 2-norm problem (or a subset of its poses)."""
+
+    def __init__(self, S0, S1, f0, f1, lo, hi, r, w2i, shared):
+        self.S0, self.S1, self.f0, self.f1 = S0, S1, f0, f1
+        self.lo, self.hi, self.r, self.w2i = lo, hi, r, w2i
+        self.shared = shared  # {"lo": bool, "hi": bool, "r": bool, "w2i": bool}
+        P00, P01, P11 = S0 * S0, S0 * S1, S1 * S1
+        if w2i is not None:
+            P00 = P00 * w2i
+            P01 = P01 * w2i
+            P11 = P11 * w2i
+        self.P00, self.P01, self.P11 = P00, P01, P11
+        self.sn = np.abs(S0) + np.abs(S1)
+
+    def subset(self, sel: np.ndarray) -> _Norm2Chunk:
+        new = object.__new__(_Norm2Chunk)
+        for k in ("S0", "S1", "f0", "f1", "P00", "P01", "P11", "sn"):
+            setattr(new, k, getattr(self, k)[..., sel])
+        for k in ("lo", "hi", "r", "w2i"):
+            setattr(new, k, _sub(getattr(self, k), sel, self.shared[k]))
+        new.shared = self.shared
+        return new
+
+    def z(self, lam0, lam1):
+        """``r + S^T lambda / w^2`` ``(n, m)``."""
+        z = lam0 * self.S0 + lam1 * self.S1
+        if self.w2i is not None:
+            z *= self.w2i
+        if self.r is not None:
+            z += self.r
+        return z
+
+    def evaluate(self, lam0, lam1, tol):
+        """``z``, ``t(lambda)``, the residual ``g = f - S t``, convergence, and ``q(lambda)``."""
+        z = self.z(lam0, lam1)
+        t = np.minimum(np.maximum(z, self.lo), self.hi)
+        g0 = self.f0 - (self.S0 * t).sum(0)
+        g1 = self.f1 - (self.S1 * t).sum(0)
+        scale = np.abs(self.f0) + np.abs(self.f1) + (self.sn * np.abs(t)).sum(0)
+        rel = np.abs(g0) + np.abs(g1)
+        conv = rel <= tol * scale
+        # q = lambda.f + sum_i [ (t - r)^2 / 2 - (z - r) t ] w_i^2
+        if self.r is None:
+            terms = t * (0.5 * t - z)
+        else:
+            terms = 0.5 * (t - self.r) ** 2 - (z - self.r) * t
+        if self.w2i is not None:
+            terms = terms / self.w2i
+        q = lam0 * self.f0 + lam1 * self.f1 + terms.sum(0)
+        self.last_fine = rel <= 1e-3 * tol * scale  # no polishing step needed
+        return z, t, g0, g1, conv, q
+
+    def hessian(self, free):
+        """``sum_{i free} s_i s_i^T / w_i^2`` as three ``(m,)`` arrays."""
+        return ((self.P00 * free).sum(0), (self.P01 * free).sum(0), (self.P11 * free).sum(0))
+
+
+def _solve2(h00, h01, h11, b0, b1):
+    """Solve the symmetric positive definite 2x2 systems ``H x = b`` by elimination.
+
+    Symmetric elimination (Cholesky without the square roots) is backward stable for SPD ``H``:
+    the residual is ``O(eps |H| |x|)`` however ill-conditioned ``H`` is, whereas Cramer's rule
+    scales the whole answer by the rounding error of ``det H`` (``O(eps cond(H))`` residual).
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        m = h01 / h00
+        x1 = (b1 - m * b0) / (h11 - m * h01)
+        x0 = (b0 - h01 * x1) / h00
+    return x0, x1
+
+
+def _line_search(z, c, lo, hi, sig, slope0, dfd):
+    """Exact maximiser ``alpha > 0`` of ``phi(alpha) = q(lambda + alpha d)``.
+
+    ``phi'(alpha) = d.f - sum_i sig_i clip(z_i + alpha c_i, l_i, u_i)`` is non-increasing and
+    piecewise linear with breakpoints where a ``z_i`` crosses a bound; it is evaluated at every
+    breakpoint and its root interpolated on the bracketing segment (exact, no tolerance).
+    ``sig_i = s_i . d``, ``c_i = sig_i / w_i^2``, ``slope0 = phi'(0) > 0``. Returns ``alpha``
+    and a flag for directions along which ``q`` grows without bound (infeasible poses).
+    """
+    k = z.shape[1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        br = np.concatenate([(lo - z) / c, (hi - z) / c, np.full((1, k), np.inf)])
+    br[~(br > 0)] = np.inf  # NaN (c = 0) and non-positive crossings
+    br.sort(axis=0)
+    fin = np.isfinite(br)
+    brz = np.where(fin, br, 0.0)
+    tb = np.minimum(np.maximum(z[None] + brz[:, None] * c[None], lo), hi)
+    dphi = dfd[None] - (sig[None] * tb).sum(1)
+    dphi[~fin] = -np.inf
+    first = np.argmax(dphi <= 0, axis=0)  # the sentinel row guarantees a hit
+    cols = np.arange(k)
+    prev = first - 1
+    a = np.where(prev >= 0, brz[np.maximum(prev, 0), cols], 0.0)
+    da = np.where(prev >= 0, dphi[np.maximum(prev, 0), cols], slope0)
+    b = br[first, cols]
+    db = dphi[first, cols]
+    beyond = ~np.isfinite(b)
+    # beyond the last breakpoint only cables rising towards t_max = inf stay free
+    slope_inf = (sig * c * ((c > 0) & np.isinf(hi))).sum(0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        alpha_seg = a + da * (b - a) / (da - db)
+        alpha_inf = a + da / slope_inf
+    alpha = np.where(beyond, alpha_inf, alpha_seg)
+    unbounded = beyond & ~(slope_inf > 0)
+    alpha = np.where(unbounded | ~np.isfinite(alpha), np.maximum(2.0 * a, 1.0), alpha)
+    return alpha, unbounded
+
+
+def _newton_direction(ch: _Norm2Chunk, z, g0, g1):
+    """Semismooth Newton direction ``d = H_F^{-1} (f - S t)`` on the free set ``F`` of ``z``.
+
+    Where ``H_F`` is (nearly) rank deficient -- fewer than two free cables, or parallel ones --
+    only its null space is regularised: ``H_F + 1e-4 (v^T H v) v v^T`` with ``v`` the null
+    direction and ``H`` the all-free matrix. The step along the range of ``H_F`` stays the exact
+    Newton step (so a residual in that range is removed in one step); along ``v`` the dual is
+    linear inside the current cell and the long step is cut by the exact line search.
+    """
+    free = (z > ch.lo) & (z < ch.hi)
+    h00, h01, h11 = ch.hessian(free)
+    det = h00 * h11 - h01 * h01
+    tr = h00 + h11
+    a00, a01, a11 = ch.hessian(True)
+    atr = a00 + a11
+    sing = det <= 1e-10 * atr * atr
+    if sing.any():
+        # null direction v of the rank-one part: perpendicular to its larger column
+        col0 = h00 >= h11
+        r0 = np.where(col0, h00, h01)
+        r1 = np.where(col0, h01, h11)
+        nrm = np.hypot(r0, r1)
+        empty = tr <= 1e-12 * atr  # no free cable: regularise the whole plane
+        with np.errstate(divide="ignore", invalid="ignore"):
+            v0 = np.where(empty, 0.0, -r1 / nrm)
+            v1 = np.where(empty, 0.0, r0 / nrm)
+        curv = a00 * v0 * v0 + 2 * a01 * v0 * v1 + a11 * v1 * v1
+        reg00 = np.where(empty, a00, curv * v0 * v0)
+        reg01 = np.where(empty, a01, curv * v0 * v1)
+        reg11 = np.where(empty, a11, curv * v1 * v1)
+        h00 = np.where(sing, h00 + 1e-4 * reg00, h00)
+        h01 = np.where(sing, h01 + 1e-4 * reg01, h01)
+        h11 = np.where(sing, h11 + 1e-4 * reg11, h11)
+    return _solve2(h00, h01, h11, g0, g1)
+
+
+def _newton_norm2(ch: _Norm2Chunk, lam0, lam1, max_iter, tol, rtol_feas, status, T, LAM, IT):
+    """Semismooth Newton on the dual of one chunk; fills the outputs of the poses it certifies.
+
+    Returns the indices of the poses left (not certified, not proved infeasible) and their last
+    multipliers.
+    """
+    m = lam0.shape[0]
+    idx = np.arange(m)
+    cur = ch
+    have_prev = False
+    plam0 = plam1 = dlam0 = dlam1 = q_prev = slope_prev = lam0  # set by each Newton step
+    feas_checked = np.zeros(m, dtype=bool)
+    for it in range(max_iter + 1):
+        z, t, g0, g1, conv, q = cur.evaluate(lam0, lam1, tol)
+        if have_prev:
+            bad = ~conv & (q < q_prev + 1e-4 * slope_prev)
+            if bad.any():
+                sel = np.flatnonzero(bad)
+                sub = cur.subset(sel)
+                d0, d1 = dlam0[sel], dlam1[sel]
+                zb = sub.z(plam0[sel], plam1[sel])
+                sig = d0 * sub.S0 + d1 * sub.S1
+                c = sig * sub.w2i if sub.w2i is not None else sig
+                dfd = d0 * sub.f0 + d1 * sub.f1
+                alpha, _ = _line_search(zb, c, sub.lo, sub.hi, sig, slope_prev[sel], dfd)
+                lam0[sel] = plam0[sel] + alpha * d0
+                lam1[sel] = plam1[sel] + alpha * d1
+                zs, ts, h0, h1, cs, qs = sub.evaluate(lam0[sel], lam1[sel], tol)
+                z[:, sel], t[:, sel], g0[sel], g1[sel], conv[sel] = zs, ts, h0, h1, cs
+                q[sel] = qs  # the next Armijo test compares with the line-search point
+        if conv.any():
+            fine = cur.last_fine
+            if have_prev and bad.any():
+                fine = fine.copy()
+                fine[sel] = sub.last_fine
+            polish = conv & ~fine
+            if polish.any():
+                _polish(cur, np.flatnonzero(polish), lam0, lam1, z, t, g0, g1, tol)
+            done = idx[conv]
+            status[done] = OPTIMAL
+            T[:, done] = t[:, conv]
+            LAM[0, done] = lam0[conv]
+            LAM[1, done] = lam1[conv]
+            IT[done] = it
+            keep = ~conv
+        else:
+            keep = None
+        if it == _FEAS_CHECK_ITER or it == max_iter:
+            test = ~conv
+            if test.any():
+                sel = np.flatnonzero(test)
+                sel = sel[~feas_checked[idx[sel]]]
+                if sel.size:
+                    sub = cur.subset(sel)
+                    ok = _feasible_cols(sub.S0, sub.S1, sub.f0, sub.f1, sub.lo, sub.hi, rtol_feas)
+                    feas_checked[idx[sel]] = True
+                    bad_idx = sel[~ok]
+                    status[idx[bad_idx]] = INFEASIBLE
+                    IT[idx[bad_idx]] = it
+                    if bad_idx.size:
+                        keep = ~conv if keep is None else keep
+                        keep[bad_idx] = False
+        if keep is not None:
+            idx = idx[keep]
+            if idx.size == 0:
+                return idx, lam0[:0], lam1[:0]
+            cur = cur.subset(keep)
+            lam0, lam1, z, t, g0, g1, q = (lam0[keep], lam1[keep], z[:, keep], t[:, keep],
+                                           g0[keep], g1[keep], q[keep])
+        if it == max_iter:
+            break
+        d0, d1 = _newton_direction(cur, z, g0, g1)
+        plam0, plam1, dlam0, dlam1 = lam0, lam1, d0, d1
+        blown = ~(np.isfinite(d0) & np.isfinite(d1))
+        if blown.any():  # overflow on a pathological pose: freeze it (the fallback takes over)
+            d0 = np.where(blown, 0.0, d0)
+            d1 = np.where(blown, 0.0, d1)
+        q_prev = np.where(blown, -np.inf, q)  # never triggers the line search
+        slope_prev = g0 * d0 + g1 * d1
+        lam0 = lam0 + d0
+        lam1 = lam1 + d1
+        have_prev = True
+    return idx, lam0, lam1
+
+
+def _polish(ch: _Norm2Chunk, sel, lam0, lam1, z, t, g0, g1, tol) -> None:
+    """One more exact Newton step for the poses ``sel`` (accepted, residual above ``1e-3 tol``);
+    keeps it, in place, where it lowers the residual (iterative refinement)."""
+    sub = ch.subset(sel)
+    d0, d1 = _newton_direction(sub, z[:, sel], g0[sel], g1[sel])
+    ok = np.isfinite(d0) & np.isfinite(d1)
+    n0 = lam0[sel] + np.where(ok, d0, 0.0)
+    n1 = lam1[sel] + np.where(ok, d1, 0.0)
+    zn, tn, e0, e1, _, _ = sub.evaluate(n0, n1, tol)
+    better = ok & (np.abs(e0) + np.abs(e1) < np.abs(g0[sel]) + np.abs(g1[sel]))
+    if better.any():
+        b = sel[better]
+        lam0[b], lam1[b] = n0[better], n1[better]
+        z[:, b], t[:, b] = zn[:, better], tn[:, better]
+        g0[b], g1[b] = e0[better], e1[better]
+
+
+def _partitions(n: int) -> np.ndarray:
+    """Every assignment of the cables to {at t_min: 0, free: 1, at t_max: 2} with >= 2 free."""
+    codes = np.array(list(itertools.product((0, 1, 2), repeat=n)), dtype=np.int8)
+    return codes[(codes == 1).sum(1) >= 2]
+
+
+_PARTITIONS: dict[int, np.ndarray] = {}
+
+
+def _enumerate_norm2(ch: _Norm2Chunk, tol: float):
+    """Exact fallback: try every active set with at least two free cables.
+
+    For a partition (L, F, U) of the cables the free ones solve the equality-constrained problem
+    ``S_F t_F = f - S_L t_min - S_U t_max``; its multiplier ``lambda`` (a 2x2 solve) is kept
+    when ``S t(lambda) = f``. Why this is complete: the optimal multipliers form a polyhedron
+    with no line when ``S`` has rank 2 (every cable contributes a constraint on ``lambda``),
+    so it has a vertex, where two independent cables' conditions are tight; calling those two
+    cables free gives a partition whose 2x2 system is regular and has that vertex as solution.
+    Returns ``lam0, lam1, ok`` for the chunk's poses (``ok``: the certificate holds).
+    """
+    n, m = ch.S0.shape
+    codes = _PARTITIONS.get(n)
+    if codes is None:
+        codes = _PARTITIONS[n] = _partitions(n)
+    best_res = np.full(m, np.inf)
+    best0 = np.full(m, np.nan)
+    best1 = np.full(m, np.nan)
+    a00, _, a11 = ch.hessian(True)
+    tr = a00 + a11
+    lo = np.broadcast_to(ch.lo, (n, m))
+    hi = np.broadcast_to(ch.hi, (n, m))
+    r = np.zeros((n, m)) if ch.r is None else np.broadcast_to(ch.r, (n, m))
+    cols = np.arange(m)
+    block = max(1, (1 << 20) // max(1, n * m))
+    for p0 in range(0, codes.shape[0], block):
+        cb = codes[p0:p0 + block]  # (P, n)
+        isF = (cb == 1)[:, :, None]
+        isL = (cb == 0)[:, :, None]
+        isU = (cb == 2)[:, :, None]
+        v = np.where(isL, lo[None], np.where(isU, hi[None], r[None]))
+        invalid = (isU & np.isinf(hi)[None]).any(1)
+        v = np.where(np.isfinite(v), v, 0.0)
+        b0 = ch.f0 - (ch.S0[None] * v).sum(1)
+        b1 = ch.f1 - (ch.S1[None] * v).sum(1)
+        h00 = (ch.P00[None] * isF).sum(1)
+        h01 = (ch.P01[None] * isF).sum(1)
+        h11 = (ch.P11[None] * isF).sum(1)
+        det = h00 * h11 - h01 * h01
+        regular = (det > _PARALLEL_TOL**2 * tr * tr) & ~invalid
+        x0, x1 = _solve2(h00, h01, h11, b0, b1)
+        x0 = np.where(regular, x0, 0.0)
+        x1 = np.where(regular, x1, 0.0)
+        z = x0[:, None] * ch.S0[None] + x1[:, None] * ch.S1[None]
+        if ch.w2i is not None:
+            z = z * ch.w2i
+        z = z + r[None]
+        t = np.minimum(np.maximum(z, lo[None]), hi[None])
+        g0 = ch.f0 - (ch.S0[None] * t).sum(1)
+        g1 = ch.f1 - (ch.S1[None] * t).sum(1)
+        scale = np.abs(ch.f0) + np.abs(ch.f1) + (ch.sn[None] * np.abs(t)).sum(1)
+        res = np.where(regular, (np.abs(g0) + np.abs(g1)) / scale, np.inf)
+        k = np.argmin(res, axis=0)
+        rk = res[k, cols]
+        better = rk < best_res
+        best_res = np.where(better, rk, best_res)
+        best0 = np.where(better, x0[k, cols], best0)
+        best1 = np.where(better, x1[k, cols], best1)
+    return best0, best1, best_res <= tol
+
+
+def _rank2(S0, S1, det, tr) -> np.ndarray:
+    """Whether some two columns of ``S`` are not parallel (``|s_i x s_j| > 1e-13 |s_i| |s_j|``).
+
+    ``det(S S^T)`` is a cheap filter; the exact pairwise test runs on the poses it flags, so that
+    exactly parallel columns (``s x -s == 0`` in floating point) are always rank deficient.
+    """
+    rank2 = det > 1e-8 * tr * tr
+    doubt = np.flatnonzero(~rank2)
+    if doubt.size:
+        n = S0.shape[0]
+        J, K, _ = _bases(n)
+        a0, a1 = S0[:, doubt], S1[:, doubt]
+        cross = np.abs(a0[J] * a1[K] - a1[J] * a0[K])
+        sn = np.hypot(a0, a1)
+        rank2[doubt] = (cross > _PARALLEL_TOL * sn[J] * sn[K]).any(0)
+    return rank2
+
+
+def _norm2_chunk(ch: _Norm2Chunk, lam_init, max_iter, tol):
+    """Solve one chunk: Newton, then the enumeration fallback; returns the chunk's outputs."""
+    n, m = ch.S0.shape
+    status = np.full(m, FAILED, dtype=np.int8)
+    T = np.full((n, m), np.nan)
+    LAM = np.full((2, m), np.nan)
+    IT = np.zeros(m, dtype=np.int64)
+    a00, a01, a11 = ch.hessian(True)
+    rank2 = _rank2(ch.S0, ch.S1, a00 * a11 - a01 * a01, a00 + a11)
+    rtol_feas = tol  # the same band as the certificate: feasible within tol * scale
+    # default start: the multipliers of the unbounded problem (every cable free)
+    b0, b1 = ch.f0, ch.f1
+    if ch.r is not None:
+        b0 = b0 - (ch.S0 * ch.r).sum(0)
+        b1 = b1 - (ch.S1 * ch.r).sum(0)
+    lam0, lam1 = _solve2(a00, a01, a11, b0, b1)
+    if lam_init is not None:
+        w0, w1 = np.asarray(lam_init[0], dtype=float), np.asarray(lam_init[1], dtype=float)
+        given = np.isfinite(w0) & np.isfinite(w1)
+        lam0 = np.where(given, w0, lam0)
+        lam1 = np.where(given, w1, lam1)
+    work = np.flatnonzero(rank2)
+    if work.size < m:
+        # rank-deficient S (all cables parallel): decide feasibility, else report failure
+        rest = np.flatnonzero(~rank2)
+        sub = ch.subset(rest)
+        ok = _feasible_cols(sub.S0, sub.S1, sub.f0, sub.f1, sub.lo, sub.hi, rtol_feas)
+        status[rest[~ok]] = INFEASIBLE
+    if work.size == 0:
+        return status, T, LAM, IT
+    sub = ch.subset(work) if work.size < m else ch
+    st_w = np.full(work.size, FAILED, dtype=np.int8)
+    T_w = np.full((n, work.size), np.nan)
+    L_w = np.full((2, work.size), np.nan)
+    I_w = np.zeros(work.size, dtype=np.int64)
+    left, _, _ = _newton_norm2(sub, lam0[work], lam1[work], max_iter, tol, rtol_feas, st_w,
+                               T_w, L_w, I_w)
+    left = left[st_w[left] == FAILED]
+    if left.size:
+        # exact fallback, then a few Newton steps from the enumerated multipliers (polishing)
+        fb = sub.subset(left)
+        e0, e1, ok = _enumerate_norm2(fb, tol)
+        st_f = np.full(left.size, FAILED, dtype=np.int8)
+        T_f = np.full((n, left.size), np.nan)
+        L_f = np.full((2, left.size), np.nan)
+        I_f = np.zeros(left.size, dtype=np.int64)
+        e0 = np.where(ok, e0, 0.0)
+        e1 = np.where(ok, e1, 0.0)
+        _newton_norm2(fb, e0, e1, 3, tol, rtol_feas, st_f, T_f, L_f, I_f)
+        st_w[left] = st_f
+        T_w[:, left] = T_f
+        L_w[:, left] = L_f
+        I_w[left] = max_iter + 1 + I_f
+    status[work] = st_w
+    T[:, work] = T_w
+    LAM[:, work] = L_w
+    IT[work] = I_w
+    return status, T, LAM, IT
+
+
+def min_norm2(
+    S: object,
+    f: object,
+    t_min: object,
+    t_max: object,
+    t_ref: object = None,
+    weights: object = None,
+    max_iter: int = 50,
+    chunk: int = DEFAULT_CHUNK,
+    *,
+    lam0: object = None,
+    tol: float = DEFAULT_TOL,
+) -> BatchSolution:
+    """Bounded (weighted) minimum 2-norm tensions, exact, for a batch of poses.
+
+    Solves ``min sum_i w_i^2 (t_i - r_i)^2`` s.t. ``S t = f`` (9), ``t_min <= t <= t_max`` for
+    each pose. With ``r = 0`` and ``w = 1`` this is the bounded version of the pseudoinverse
+    solution (10).
+
+    Parameters
+    ----------
+    S : ``(N, 2, n)`` structure matrices (9), any ``n >= 2``.
+    f : ``(N, 2)`` or ``(2,)`` forces [N].
+    t_min, t_max : bounds [N] broadcastable to ``(N, n)``; ``t_min`` finite, ``t_max`` may be
+        ``inf``.
+    t_ref : reference tensions ``r`` [N] broadcastable to ``(N, n)`` (default 0).
+    weights : positive weights ``w`` broadcastable to ``(N, n)`` (default 1).
+    max_iter : Newton steps before the exact enumeration fallback takes over.
+    chunk : poses per chunk.
+    lam0 : optional ``(N, 2)`` initial multipliers (warm start, e.g. the previous pose's dual
+        along a trajectory); NaN rows use the default start, the multipliers of the problem
+        without bounds (``S^+ f`` for ``r = 0``, ``w = 1``).
+    tol : relative residual tolerance of the certificate (see :data:`DEFAULT_TOL`).
+
+    Returns
+    -------
+    BatchSolution
+        ``objective = sum_i w_i^2 (t_i - r_i)^2`` [N^2]; ``dual`` the multiplier ``lambda``
+        with ``t = clip(r + S^T lambda / w^2, t_min, t_max)``. Statuses: ``OPTIMAL``,
+        ``INFEASIBLE`` (proved by :func:`feasible`), ``FAILED`` (only where ``S`` has rank < 2,
+        i.e. all cables parallel, and the pose is feasible).
+    """
+    inp = _Inputs(S, f, t_min, t_max)
+    N, n = inp.N, inp.n
+    tol = _check_tol(tol)
+    chunk = _check_chunk(chunk)
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 0:
+        raise ValueError(f"max_iter must be a non-negative integer, got {max_iter!r}")
+    ref = None
+    if t_ref is not None:
+        ref = _PerCable(t_ref, N, n, "t_ref")
+        ref.check("t_ref")
+    wts = None
+    if weights is not None:
+        wts = _PerCable(weights, N, n, "weights")
+        wts.check("weights", positive=True)
+    lam_in = None
+    if lam0 is not None:
+        lam_in = np.asarray(lam0, dtype=float)
+        if lam_in.shape == (2,):
+            lam_in = np.broadcast_to(lam_in, (N, 2))
+        if lam_in.shape != (N, 2):
+            raise ValueError(f"lam0 must have shape (2,) or ({N}, 2), got {lam_in.shape}")
+
+    def solve_chunk(i0, i1, S0, S1, f0, f1, lo, hi):
+        r = None if ref is None else ref.cols(i0, i1)
+        w2i = None
+        if wts is not None:
+            w = wts.cols(i0, i1)
+            w2i = 1.0 / (w * w)
+        shared = {"lo": inp.t_min.shared, "hi": inp.t_max.shared,
+                  "r": ref is None or ref.shared, "w2i": wts is None or wts.shared}
+        ch = _Norm2Chunk(S0, S1, f0, f1, lo, hi, r, w2i, shared)
+        li = None if lam_in is None else (lam_in[i0:i1, 0], lam_in[i0:i1, 1])
+        return _norm2_chunk(ch, li, max_iter, tol)
+
+    T, status, LAM, IT = _run_chunks(inp, chunk, solve_chunk)
+    dev = T if ref is None else T - ref.rows()
+    if wts is not None:
+        dev = dev * wts.rows()
+    obj = np.einsum("ij,ij->i", dev, dev)
+    return BatchSolution(T, status, obj, LAM, IT)
+
+
+# ============================================================================ linear cost
+_BASES: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+
+def _bases(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pairs ``(j, k)``, ``j < k``, and the ``(n_bases, n, 1)`` mask of basic cables."""
+    got = _BASES.get(n)
+    if got is None:
+        J, K = np.triu_indices(n, 1)
+        mask = np.zeros((J.size, n, 1), dtype=bool)
+        mask[np.arange(J.size), J, 0] = True
+        mask[np.arange(J.size), K, 0] = True
+        got = _BASES[n] = (J, K, mask)
+    return got
+
+
+def _lp_vertices(S0, S1, g0, g1, D, c, sn):
+    """Dual value ``q`` at every basis vertex ``lambda_B`` (``S_B^T lambda = c_B``).
+
+    ``q(lambda) - c.t_min = lambda.g + sum_i D_i min(c_i - s_i.lambda, 0)`` with
+    ``g = f - S t_min`` and ``D = t_max - t_min``; ``-inf`` where the vertex is not dual
+    feasible (a negative reduced cost on a cable with ``t_max = inf``) or the pair is parallel.
+    Returns ``q, lam0, lam1`` ``(n_bases, m)`` and whether any pair is regular ``(m,)``.
+    """
+    n = S0.shape[0]
+    J, K, bmask = _bases(n)
+    cJ = c[J]
+    cK = c[K]
+    det = S0[J] * S1[K] - S1[J] * S0[K]
+    regular = np.abs(det) > _PARALLEL_TOL * sn[J] * sn[K]
+    det = np.where(regular, det, 1.0)
+    lam0 = (cJ * S1[K] - cK * S1[J]) / det
+    lam1 = (S0[J] * cK - S0[K] * cJ) / det
+    red = c[None] - (S0[None] * lam0[:, None] + S1[None] * lam1[:, None])  # (nB, n, m)
+    red = np.where(bmask, 0.0, red)
+    neg = np.minimum(red, 0.0)
+    inf = np.isinf(D)
+    if inf.any():
+        Dfin = np.where(inf, 0.0, D)
+        q = lam0 * g0 + lam1 * g1 + (Dfin[None] * neg).sum(1)
+        lam_size = np.abs(lam0) + np.abs(lam1)
+        dtol = 0.1 * _TIE_TOL * (np.abs(c)[None] + sn[None] * lam_size[:, None])
+        infeasible = ((red < -dtol) & inf[None]).any(1)
+        q = np.where(infeasible, -np.inf, q)
+    else:
+        q = lam0 * g0 + lam1 * g1 + (D[None] * neg).sum(1)
+    q = np.where(regular, q, -np.inf)
+    return q, lam0, lam1, regular.any(0)
+
+
+def _lp_recover(S0, S1, f0, f1, lo, hi, c, sn, b, lam0, lam1, tol):
+    """Primal tensions at the dual vertex of basis ``b`` (``(m,)`` indices) for each pose.
+
+    Non-basic cables sit at ``t_min`` (positive reduced cost) or ``t_max`` (negative); the basic
+    pair solves its 2x2 system. Returns ``t`` ``(n, m)``, ``ok`` (bounds and residual within
+    tolerance) and ``tied`` (zero reduced costs off the basis: alternative optima, ``t`` unset).
+    """
+    n, m = S0.shape
+    J, K, _ = _bases(n)
+    j, k = J[b], K[b]
+    cols = np.arange(m)
+    red = c - (S0 * lam0 + S1 * lam1)
+    lam_size = np.abs(lam0) + np.abs(lam1)
+    ttol = _TIE_TOL * (np.abs(c) + sn * lam_size)
+    basic = np.zeros((n, m), dtype=bool)
+    basic[j, cols] = True
+    basic[k, cols] = True
+    low = (red > ttol) & ~basic
+    up = (red < -ttol) & ~basic
+    tied = (~(low | up | basic)).any(0)
+    with np.errstate(invalid="ignore"):
+        t = np.where(low, lo, np.where(up, hi, 0.0))
+    t = np.where(np.isfinite(t), t, np.nan)  # t_max = inf with a negative reduced cost
+    h0 = f0 - (S0 * t).sum(0)
+    h1 = f1 - (S1 * t).sum(0)
+    a0, a1 = S0[j, cols], S1[j, cols]
+    b0, b1 = S0[k, cols], S1[k, cols]
+    det = a0 * b1 - a1 * b0
+    with np.errstate(divide="ignore", invalid="ignore"):  # singular pairs are never chosen
+        tj = (h0 * b1 - h1 * b0) / det
+        tk = (a0 * h1 - a1 * h0) / det
+    t[j, cols] = tj
+    t[k, cols] = tk
+    lb = np.broadcast_to(lo, (n, m))
+    ub = np.broadcast_to(hi, (n, m))
+    scale = np.abs(f0) + np.abs(f1) + (sn * np.abs(t)).sum(0)
+    btol = tol * scale
+    inside = ((t >= lb - btol) & (t <= ub + btol)).all(0)
+    t = np.minimum(np.maximum(t, lb), ub)
+    g0 = f0 - (S0 * t).sum(0)
+    g1 = f1 - (S1 * t).sum(0)
+    ok = inside & (np.abs(g0) + np.abs(g1) <= tol * scale) & ~tied
+    return t, ok, tied
+
+
+def _lp_chunk(S0, S1, f0, f1, lo, hi, c, tol):
+    """Solve one chunk of the LP; returns ``status, T, LAM, IT`` for its poses."""
+    n, m = S0.shape
+    sn = np.abs(S0) + np.abs(S1)
+    g0 = f0 - (S0 * lo).sum(0)
+    g1 = f1 - (S1 * lo).sum(0)
+    D = hi - lo
+    q, L0, L1, any_regular = _lp_vertices(S0, S1, g0, g1, D, c, sn)
+    status = np.full(m, FAILED, dtype=np.int8)
+    T = np.full((n, m), np.nan)
+    LAM = np.full((2, m), np.nan)
+    IT = np.ones(m, dtype=np.int64)
+    cols = np.arange(m)
+    b = np.argmax(q, axis=0)
+    qbest = q[b, cols]
+    lam0, lam1 = L0[b, cols], L1[b, cols]
+    bounded = np.isfinite(qbest)
+    t, ok, _ = _lp_recover(S0, S1, f0, f1, lo, hi, c, sn, b, lam0, lam1, tol)
+    ok &= bounded
+    status[ok] = OPTIMAL
+    T[:, ok] = t[:, ok]
+    LAM[0, ok], LAM[1, ok] = lam0[ok], lam1[ok]
+    rest = np.flatnonzero(~ok)
+    if rest.size == 0:
+        return status, T, LAM, IT
+
+    def pick(a, sel):
+        return a if a.shape[-1] == 1 and m != 1 else a[..., sel]
+
+    lr, ur = pick(lo, rest), pick(hi, rest)
+    feas = _feasible_cols(S0[:, rest], S1[:, rest], f0[rest], f1[rest], lr, ur, tol)
+    status[rest[~feas]] = INFEASIBLE
+    unb = feas & ~bounded[rest] & any_regular[rest]
+    status[rest[unb]] = UNBOUNDED
+    todo = rest[feas & bounded[rest]]
+    if todo.size == 0:
+        return status, T, LAM, IT
+    # Degenerate poses: alternative optima (ties), rounding between near-equal vertices, or a
+    # force within the tolerance band outside the feasible set (the dual is then nearly
+    # unbounded and the best vertex is not the nearly feasible one). Try the dual-feasible
+    # vertices in order of decreasing q: a vertex whose primal passes the check is exactly
+    # optimal for a force within tol of f (its reduced-cost signs match the placement and its
+    # basic tensions are within the bounds). At a tie the optimal face is {t : t_i = t_min_i
+    # (red_i > 0), t_max_i (red_i < 0), S t = f}, whose minimum 2-norm point is found exactly by
+    # min_norm2 with the non-tied cables fixed.
+    order = np.argsort(-q[:, todo], axis=0, kind="stable")
+    nB = q.shape[0]
+    left = todo
+    for rank in range(nB):
+        if left.size == 0:
+            break
+        pos = np.searchsorted(todo, left)
+        bb = order[rank, pos]
+        cand = np.isfinite(q[bb, left])
+        if not cand.any():
+            break
+        sel = left[cand]
+        bsel = bb[cand]
+        IT[sel] = rank + 1
+        l_s, u_s, c_s = pick(lo, sel), pick(hi, sel), pick(c, sel)
+        la0, la1 = L0[bsel, sel], L1[bsel, sel]
+        ts, oks, tieds = _lp_recover(S0[:, sel], S1[:, sel], f0[sel], f1[sel], l_s, u_s, c_s,
+                                     sn[:, sel], bsel, la0, la1, tol)
+        if tieds.any():
+            ti = np.flatnonzero(tieds)
+            tsel = sel[ti]
+            lt = np.broadcast_to(pick(lo, tsel), (n, tsel.size))
+            ut = np.broadcast_to(pick(hi, tsel), (n, tsel.size))
+            ct = np.broadcast_to(pick(c, tsel), (n, tsel.size))
+            red = ct - (S0[:, tsel] * la0[ti] + S1[:, tsel] * la1[ti])
+            sz = np.abs(la0[ti]) + np.abs(la1[ti])
+            ttol = _TIE_TOL * (np.abs(ct) + sn[:, tsel] * sz)
+            J, K, _ = _bases(n)
+            isb = np.zeros((n, tsel.size), dtype=bool)
+            isb[J[bsel[ti]], np.arange(tsel.size)] = True
+            isb[K[bsel[ti]], np.arange(tsel.size)] = True
+            lo_ = (red > ttol) & ~isb
+            hi_ = (red < -ttol) & ~isb
+            sub_l = np.where(hi_, ut, lt)
+            sub_u = np.where(lo_, lt, ut)
+            Ssub = np.stack([S0[:, tsel].T, S1[:, tsel].T], axis=1)
+            fsub = np.stack([f0[tsel], f1[tsel]], axis=1)
+            sol = min_norm2(Ssub, fsub, sub_l.T, sub_u.T, tol=tol)
+            good = sol.status == OPTIMAL
+            ts[:, ti[good]] = sol.tensions[good].T
+            oks[ti[good]] = True
+        status[sel[oks]] = OPTIMAL
+        T[:, sel[oks]] = ts[:, oks]
+        LAM[0, sel[oks]], LAM[1, sel[oks]] = la0[oks], la1[oks]
+        left = left[~np.isin(left, sel[oks])]
+    return status, T, LAM, IT
+
+
+def min_norm1(
+    S: object,
+    f: object,
+    t_min: object,
+    t_max: object,
+    cost: object = None,
+    chunk: int = DEFAULT_CHUNK,
+    *,
+    tol: float = DEFAULT_TOL,
+) -> BatchSolution:
+    """Bounded minimum 1-norm (or linear-cost) tensions, exact, for a batch of poses.
+
+    Solves ``min c^T t`` s.t. ``S t = f`` (9), ``t_min <= t <= t_max``; with the default
+    ``c = 1`` this is the minimum 1-norm (``t >= t_min >= 0``), the paper's energy proxy
+    (section 5), and for ``t_max = inf`` it equals the paper's cable-pair method (4.2.2).
+
+    The ``C(n, 2)`` dual vertices are evaluated at once and the best one's primal tensions are
+    checked; a tie between optimal vertices is broken towards the minimum 2-norm optimum.
+
+    Parameters
+    ----------
+    S : ``(N, 2, n)`` structure matrices (9).
+    f : ``(N, 2)`` or ``(2,)`` forces [N].
+    t_min, t_max : bounds [N] broadcastable to ``(N, n)``; ``t_max`` may be ``inf``.
+    cost : linear cost ``c`` broadcastable to ``(N, n)`` (default 1).
+    chunk : poses per chunk.
+    tol : relative tolerance of the primal check (see :data:`DEFAULT_TOL`).
+
+    Returns
+    -------
+    BatchSolution
+        ``objective = c^T t`` [N]; ``dual`` the optimal ``lambda`` (reduced costs
+        ``c_i - s_i . lambda`` are ``>= 0`` at ``t_min``, ``<= 0`` at ``t_max``, ``0`` in
+        between). Statuses ``OPTIMAL``, ``INFEASIBLE``, ``UNBOUNDED`` (some ``c_i < 0`` with
+        ``t_max_i = inf``), ``FAILED`` (rank-deficient ``S`` only).
+    """
+    inp = _Inputs(S, f, t_min, t_max)
+    N, n = inp.N, inp.n
+    tol = _check_tol(tol)
+    chunk = _check_chunk(chunk)
+    cst = _PerCable(1.0 if cost is None else cost, N, n, "cost")
+    cst.check("cost")
+
+    def solve_chunk(i0, i1, S0, S1, f0, f1, lo, hi):
+        return _lp_chunk(S0, S1, f0, f1, lo, hi, cst.cols(i0, i1), tol)
+
+    T, status, LAM, IT = _run_chunks(inp, chunk, solve_chunk)
+    obj = np.einsum("ij,ij->i", T, np.broadcast_to(cst.rows(), T.shape))
+    return BatchSolution(T, status, obj, LAM, IT)
+
+
+# ============================================================================ min max
+def _force_scale(f0, f1, sn, lo, Dfin):
+    """``|f|_1 + sum_i |s_i|_1 (|t_min_i| + (t_max_i - t_min_i))`` (finite part) [N]."""
+    return np.abs(f0) + np.abs(f1) + (sn * (np.abs(lo) + Dfin)).sum(0)
+
+
+def _tau_cols(S0, S1, f0, f1, lo, hi):
+    """Smallest ``tau`` with ``f in S [t_min, min(t_max, tau)]`` and ``d tau / d f``.
+
+    For each test direction ``nu_k`` the support function of the zonotope is
+    ``nu_k . S t_min + R_k(tau)`` with ``R_k(tau) = sum_i max(nu_k . s_i, 0) (min(t_max_i, tau)
+    - t_min_i)``, piecewise linear and non-decreasing for ``tau >= tau0 = max_i t_min_i``, with
+    breakpoints at the ``t_max_i``. ``tau_k`` solves ``R_k(tau) = y_k = nu_k . (f - S t_min)``
+    exactly on the segment where it is crossed, and ``tau = max(tau0, max_k tau_k)``. Returns
+    ``tau`` ``(m,)`` and ``lam`` ``(2, m)`` (``nu_k / R_k'`` of the binding direction, 0 where
+    none binds).
+    """
+    n, m = S0.shape
+    lb = np.broadcast_to(lo, (n, m))
+    ub = np.broadcast_to(hi, (n, m))
+    g0 = f0 - (S0 * lo).sum(0)
+    g1 = f1 - (S1 * lo).sum(0)
+    # no tolerance here: the root is exact, and feasibility is decided by _feasible_cols (a
+    # tolerance scaled by t_max would swamp problems whose own scale is far smaller)
+    y, p, _, _ = _support_terms(S0, S1, g0, g1)
+    y_hit = y
+    tau0 = lb.max(0)
+    beta = np.concatenate([tau0[None], np.sort(np.maximum(ub, tau0), axis=0)])  # (n + 1, m)
+    K = y.shape[0]
+    tau_k = np.full((K, m), np.inf)  # inf: no tau works in that direction (infeasible)
+    slope_k = np.zeros((K, m))
+    found = np.zeros((K, m), dtype=bool)
+    R_prev = sl_prev = b_prev = None
+    for j in range(n + 1):
+        bj = beta[j]
+        fin = np.isfinite(bj)
+        bz = np.where(fin, bj, tau0)
+        R = (p * (np.minimum(ub, bz) - lb)[None]).sum(1)  # (K, m); unused where bj = inf
+        if j == 0:
+            hit = R >= y_hit
+            tau_k = np.where(hit, tau0, tau_k)
+        else:
+            hit = ~found & (~fin | (R >= y_hit))
+            ok = hit & (sl_prev > 0)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                cand = np.minimum(b_prev + np.maximum(y - R_prev, 0.0) / sl_prev, bj)
+            tau_k = np.where(ok, cand, tau_k)
+            slope_k = np.where(ok, sl_prev, slope_k)
+        found |= hit
+        if found.all() or not fin.any():
+            break
+        R_prev, b_prev = R, bz
+        sl_prev = (p * (ub > bz)[None]).sum(1)  # generators still growing above beta_j
+    kstar = np.argmax(tau_k, axis=0)
+    cols = np.arange(m)
+    tk = tau_k[kstar, cols]
+    tau = np.maximum(tk, tau0)
+    V0, V1 = _directions(S0, S1)
+    s_star = slope_k[kstar, cols]
+    binding = (tk > tau0) & (s_star > 0)
+    safe = np.where(binding, s_star, 1.0)
+    lam0 = np.where(binding, V0[kstar, cols] / safe, 0.0)
+    lam1 = np.where(binding, V1[kstar, cols] / safe, 0.0)
+    return tau, np.stack([lam0, lam1]), binding, np.stack([V0[kstar, cols], V1[kstar, cols]])
+
+
+def _facet_tensions(S0, S1, f0, f1, lo, cap, nu, tol):
+    """The tensions of ``f`` on the edge of the zonotope ``S [lo, cap]`` with outer normal ``nu``.
+
+    Every cable with ``nu . s_i > 0`` is at ``cap_i``, with ``nu . s_i < 0`` at ``lo_i``; the one
+    cable parallel to the edge takes the rest. Returns ``t`` ``(n, m)`` and ``ok`` (exactly one
+    parallel cable, its tension within its bounds and the residual within the tolerance); other
+    poses need a sub-problem.
+    """
+    n, m = S0.shape
+    lb = np.broadcast_to(lo, (n, m))
+    ub = np.broadcast_to(cap, (n, m))
+    proj = nu[0] * S0 + nu[1] * S1
+    ptol = _PARALLEL_TOL * np.hypot(nu[0], nu[1]) * np.hypot(S0, S1)
+    up = proj > ptol
+    down = proj < -ptol
+    par = ~(up | down)
+    t = np.where(up, ub, np.where(down, lb, 0.0))
+    r0 = f0 - (S0 * t).sum(0)
+    r1 = f1 - (S1 * t).sum(0)
+    k = np.argmax(par, axis=0)
+    cols = np.arange(m)
+    a0, a1 = S0[k, cols], S1[k, cols]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tk = (a0 * r0 + a1 * r1) / (a0 * a0 + a1 * a1)
+    band = tol * (1 + np.abs(tk))
+    inside = (tk >= lb[k, cols] - band) & (tk <= ub[k, cols] + band)
+    t[k, cols] = np.clip(tk, lb[k, cols], ub[k, cols])
+    g0 = f0 - (S0 * t).sum(0)
+    g1 = f1 - (S1 * t).sum(0)
+    sn = np.abs(S0) + np.abs(S1)
+    scale = np.abs(f0) + np.abs(f1) + (sn * np.abs(t)).sum(0)
+    ok = (par.sum(0) == 1) & inside & (np.abs(g0) + np.abs(g1) <= tol * scale)
+    return t, ok
+
+
+def min_inf(
+    S: object,
+    f: object,
+    t_min: object,
+    t_max: object,
+    chunk: int = DEFAULT_CHUNK,
+    *,
+    tol: float = DEFAULT_TOL,
+) -> BatchSolution:
+    """Tensions with the smallest largest tension ``max_i t_i``, exact, for a batch of poses.
+
+    The optimal value ``tau*`` is the smallest ``tau >= max_i t_min_i`` for which ``f`` lies in
+    the zonotope ``S [t_min, min(t_max, tau)]`` (see :func:`feasible`); it is found exactly by
+    inverting the piecewise-linear support functions. The min-max optimum is rarely unique
+    (only the largest tension is fixed), so the tensions returned are the minimum 2-norm ones
+    with ``t <= tau*`` (:func:`min_norm2`): a canonical, exact choice.
+
+    Returns
+    -------
+    BatchSolution
+        ``objective = max_i t_i`` [N]; ``dual`` = ``d tau* / d f`` (the LP multiplier of
+        ``S t = f``: ``nu / R'`` for the binding edge normal ``nu``, 0 where no edge binds);
+        ``iterations`` those of the min 2-norm step.
+    """
+    inp = _Inputs(S, f, t_min, t_max)
+    N, n = inp.N, inp.n
+    tol = _check_tol(tol)
+    chunk = _check_chunk(chunk)
+    feas = np.empty(N, dtype=bool)
+    tau = np.empty(N)
+    LAM = np.empty((N, 2))
+    T = np.full((N, n), np.nan)
+    direct = np.zeros(N, dtype=bool)
+    for i0 in range(0, N, chunk):
+        i1 = min(i0 + chunk, N)
+        S0, S1, f0, f1, lo, hi = inp.chunk(i0, i1)
+        fc = _feasible_cols(S0, S1, f0, f1, lo, hi, tol)
+        tc, lc, binding, nu = _tau_cols(S0, S1, f0, f1, lo, hi)
+        feas[i0:i1] = fc
+        tau[i0:i1] = tc
+        LAM[i0:i1] = lc.T
+        # binding edge: the optimum is (generically) unique and has a closed form
+        tf, ok = _facet_tensions(S0, S1, f0, f1, lo, np.minimum(hi, tc), nu, tol)
+        ok &= fc & binding
+        T[i0:i1][ok] = tf[:, ok].T
+        direct[i0:i1] = ok
+    status = np.where(feas, FAILED, INFEASIBLE).astype(np.int8)
+    status[direct] = OPTIMAL
+    IT = np.zeros(N, dtype=np.int64)
+    rest = np.flatnonzero(feas & ~direct)
+    if rest.size:
+        # no binding edge (tau* = max t_min), several cables parallel to it, or rounding: the
+        # minimum 2-norm tensions with t <= tau* (exact; the optimal set is then not a point)
+        lo_r = inp.t_min.rows()[rest]
+        cap = np.minimum(inp.t_max.rows()[rest], np.maximum(tau[rest], lo_r.max(1))[:, None])
+        sol = min_norm2(inp.S[rest], inp.f[rest], lo_r, cap, chunk=chunk, tol=tol)
+        status[rest] = sol.status
+        T[rest] = sol.tensions
+        IT[rest] = sol.iterations
+    ok = status == OPTIMAL
+    T[~ok] = np.nan
+    obj = np.where(ok, np.max(T, axis=1, initial=-np.inf, where=ok[:, None]), np.nan)
+    LAM = np.where(ok[:, None], LAM, np.nan)
+    return BatchSolution(T, status, obj, LAM, IT)
+
+
+# ============================================================================ certificates
+def _rows(value: object, N: int, n: int, name: str, default: float) -> np.ndarray:
+    return _PerCable(default if value is None else value, N, n, name).rows()
+
+
+def _certificate_inputs(S, f, t_min, t_max, tensions, dual):
+    """Shared part of the certificate checks: arrays, primal residual and bound violation."""
+    Sa = _as_structure(S)
+    N, _, n = Sa.shape
+    fa = _as_force(f, N)
+    t = np.asarray(tensions, dtype=float)
+    lam = np.asarray(dual, dtype=float)
+    lo = _rows(t_min, N, n, "t_min", 0.0)
+    hi = _rows(t_max, N, n, "t_max", np.inf)
+    res = np.einsum("pij,pj->pi", Sa, t) - fa
+    primal = np.hypot(res[:, 0], res[:, 1])
+    bounds = np.maximum(np.maximum(lo - t, t - hi).max(1), 0.0)
+    return Sa, fa, t, lam, lo, hi, primal, bounds
+
+
+def kkt_residual_norm2(
+    S: object,
+    f: object,
+    t_min: object,
+    t_max: object,
+    tensions: object,
+    dual: object,
+    t_ref: object = None,
+    weights: object = None,
+) -> dict[str, np.ndarray]:
+    """KKT residuals of a min 2-norm answer ``(t, lambda)``, per pose (all [N]).
+
+    ``primal``: ``|S t - f|_2``; ``bounds``: largest bound violation; ``stationarity``:
+    ``|t - clip(r + S^T lambda / w^2, t_min, t_max)|_inf``, which is zero iff the bound
+    multipliers ``mu_i = w_i^2 (t_i - r_i) - s_i . lambda`` have the right signs and vanish
+    on free cables (complementarity). All three are zero exactly at the optimum.
+    """
+    Sa, _, t, lam, lo, hi, primal, bounds = _certificate_inputs(S, f, t_min, t_max, tensions,
+                                                                dual)
+    N, n = t.shape
+    r = _rows(t_ref, N, n, "t_ref", 0.0)
+    w = _rows(weights, N, n, "weights", 1.0)
+    tl = np.clip(r + np.einsum("pij,pi->pj", Sa, lam) / (w * w), lo, hi)
+    stat = np.abs(t - tl).max(1)
+    return {"primal": primal, "bounds": bounds, "stationarity": stat}
+
+
+def lp_certificate(
+    S: object,
+    f: object,
+    t_min: object,
+    t_max: object,
+    tensions: object,
+    dual: object,
+    cost: object = None,
+) -> dict[str, np.ndarray]:
+    """Optimality certificate of a linear-cost answer ``(t, lambda)``, per pose.
+
+    ``primal`` ``|S t - f|_2`` [N]; ``bounds`` largest bound violation [N]; ``dual``: largest
+    violation of dual feasibility, ``max(-(c_i - s_i . lambda), 0)`` over cables with
+    ``t_max_i = inf``; ``gap``: ``c^T t - q(lambda)`` with the dual function
+    ``q(lambda) = f . lambda + sum_i min(r_i t_min_i, r_i t_max_i)`` (``r_i`` the reduced cost),
+    which is >= 0 for any feasible pair and 0 exactly at an optimum (weak/strong duality).
+    """
+    Sa, fa, t, lam, lo, hi, primal, bounds = _certificate_inputs(S, f, t_min, t_max, tensions,
+                                                                 dual)
+    c = _rows(cost, *t.shape, "cost", 1.0)
+    red = c - np.einsum("pij,pi->pj", Sa, lam)
+    inf = np.isinf(hi)
+    # min over t_i in [lo_i, hi_i] of red_i t_i; an infinite hi_i with red_i < 0 is a dual
+    # infeasibility, reported in "dual" (the gap then uses t_min_i for that cable)
+    use_hi = (red < 0) & ~inf
+    q = np.einsum("pi,pi->p", fa, lam) + np.where(use_hi, red * np.where(inf, 0.0, hi),
+                                                  red * lo).sum(1)
+    return {
+        "primal": primal,
+        "bounds": bounds,
+        "dual": np.maximum(np.where(inf, -red, 0.0).max(1), 0.0),
+        "gap": np.einsum("pi,pi->p", c, t) - q,
+    }
