@@ -85,6 +85,9 @@ _PARALLEL_TOL = 1e-13
 _TIE_TOL = 1e-10
 #: Iteration at which the Newton method tests the poses it has not finished for feasibility.
 _FEAS_CHECK_ITER = 3
+#: Newton steps taken without the line-search safeguard. Pure semismooth Newton cycles between
+#: two active sets on ~1 pose in 10 here, so the safeguard is on from the first step.
+_FREE_STEPS = 0
 
 
 # ============================================================================ results
@@ -501,9 +504,11 @@ def _newton_norm2(ch: _Norm2Chunk, lam0, lam1, max_iter, tol, rtol_feas, status,
     feas_checked = np.zeros(m, dtype=bool)
     for it in range(max_iter + 1):
         z, t, g0, g1, conv, q = cur.evaluate(lam0, lam1, tol)
-        if have_prev:
+        searched = False
+        if have_prev and it > _FREE_STEPS:
             bad = ~conv & (q < q_prev + 1e-4 * slope_prev)
             if bad.any():
+                searched = True
                 sel = np.flatnonzero(bad)
                 sub = cur.subset(sel)
                 d0, d1 = dlam0[sel], dlam1[sel]
@@ -519,7 +524,7 @@ def _newton_norm2(ch: _Norm2Chunk, lam0, lam1, max_iter, tol, rtol_feas, status,
                 q[sel] = qs  # the next Armijo test compares with the line-search point
         if conv.any():
             fine = cur.last_fine
-            if have_prev and bad.any():
+            if searched:
                 fine = fine.copy()
                 fine[sel] = sub.last_fine
             polish = conv & ~fine
@@ -677,6 +682,42 @@ def _rank2(S0, S1, det, tr) -> np.ndarray:
     return rank2
 
 
+def _start(ch: _Norm2Chunk, a00, a01, a11):
+    """Default starting multipliers: a guess of the optimal active set, solved exactly.
+
+    The problem without bounds (every cable free, ``S^+ f`` for ``r = 0``, ``w = 1``) usually
+    leaves one or no cable free once its tensions are clipped, and the Newton step from there is
+    rank deficient. A generic optimum has at least two free cables, so the guess is: the cables
+    that the unbounded solution leaves within their bounds, plus the two with the largest
+    unbounded tension below ``t_max``; the others at the bound they cross. On the paper's square
+    with random unit forces this start is already optimal for ~70% of the poses (a heuristic
+    only: the answer is certified whatever the start).
+    """
+    n, m = ch.S0.shape
+    b0, b1 = ch.f0, ch.f1
+    if ch.r is not None:
+        b0 = b0 - (ch.S0 * ch.r).sum(0)
+        b1 = b1 - (ch.S1 * ch.r).sum(0)
+    lam0, lam1 = _solve2(a00, a01, a11, b0, b1)
+    if n < 3:
+        return lam0, lam1
+    z = ch.z(lam0, lam1)
+    above = z >= ch.hi
+    free = (z > ch.lo) & ~above
+    score = np.where(above, -np.inf, z)
+    cols = np.arange(m)
+    for _ in range(2):
+        k = np.argmax(score, axis=0)
+        free[k, cols] = True
+        score[k, cols] = -np.inf
+    v = np.where(free, 0.0 if ch.r is None else ch.r, np.where(above, ch.hi, ch.lo))
+    v = np.where(np.isfinite(v), v, 0.0)
+    h00, h01, h11 = ch.hessian(free)
+    c0, c1 = _solve2(h00, h01, h11, ch.f0 - (ch.S0 * v).sum(0), ch.f1 - (ch.S1 * v).sum(0))
+    good = (h00 * h11 - h01 * h01 > 1e-10 * (a00 + a11) ** 2) & np.isfinite(c0) & np.isfinite(c1)
+    return np.where(good, c0, lam0), np.where(good, c1, lam1)
+
+
 def _norm2_chunk(ch: _Norm2Chunk, lam_init, max_iter, tol):
     """Solve one chunk: Newton, then the enumeration fallback; returns the chunk's outputs."""
     n, m = ch.S0.shape
@@ -687,12 +728,7 @@ def _norm2_chunk(ch: _Norm2Chunk, lam_init, max_iter, tol):
     a00, a01, a11 = ch.hessian(True)
     rank2 = _rank2(ch.S0, ch.S1, a00 * a11 - a01 * a01, a00 + a11)
     rtol_feas = tol  # the same band as the certificate: feasible within tol * scale
-    # default start: the multipliers of the unbounded problem (every cable free)
-    b0, b1 = ch.f0, ch.f1
-    if ch.r is not None:
-        b0 = b0 - (ch.S0 * ch.r).sum(0)
-        b1 = b1 - (ch.S1 * ch.r).sum(0)
-    lam0, lam1 = _solve2(a00, a01, a11, b0, b1)
+    lam0, lam1 = _start(ch, a00, a01, a11)
     if lam_init is not None:
         w0, w1 = np.asarray(lam_init[0], dtype=float), np.asarray(lam_init[1], dtype=float)
         given = np.isfinite(w0) & np.isfinite(w1)
