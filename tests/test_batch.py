@@ -388,6 +388,44 @@ def test_min_inf_matches_highs(n, bounds):
             assert np.all(sol.tensions[i] >= lo) and np.all(sol.tensions[i] <= hi)
 
 
+def test_min_inf_several_cables_parallel_to_the_binding_edge():
+    """Found by hypothesis: two equal cables along the binding edge, a third 1.4e-8 rad away.
+    The min-max optimum is then a segment; its minimum 2-norm point is split exactly."""
+    ang = [0.0, 0.0, 4.0, 1.3902335921626186e-08]
+    S = np.array([np.cos(ang), np.sin(ang)])[None]
+    f = np.array([[0.0, -1.0]])
+    sol = batch.min_inf(S, f, 0.0, 2.0)
+    cst = np.r_[np.zeros(4), 1.0]
+    res = linprog(cst, A_ub=np.hstack([np.eye(4), -np.ones((4, 1))]), b_ub=np.zeros(4),
+                  A_eq=np.hstack([S[0], np.zeros((2, 1))]), b_eq=f[0],
+                  bounds=[(0.0, 2.0)] * 4 + [(None, None)], method="highs")
+    assert sol.status[0] == OPTIMAL
+    assert sol.objective[0] == pytest.approx(res.fun, rel=1e-12)
+    t = sol.tensions[0]
+    assert t[0] == pytest.approx(t[1], abs=1e-14)  # the equal cables share the load
+    assert np.abs(S[0] @ t - f[0]).sum() <= 1e-12
+
+
+def test_split_along_is_the_exact_minimum_norm_split():
+    rng = np.random.default_rng(80)
+    for _ in range(300):
+        n = int(rng.integers(1, 6))
+        c = rng.normal(size=(n, 1))
+        c[rng.random((n, 1)) < 0.2] = 0.0
+        lo = rng.uniform(0, 1, (n, 1))
+        hi = np.where(rng.random((n, 1)) < 0.3, INF, lo + rng.uniform(0, 2, (n, 1)))
+        rho = (c * np.clip(rng.uniform(0, 3, (n, 1)), lo, hi)).sum(0)
+        t = batch._split_along(c, lo, hi, rho)
+        assert abs((c * t).sum() - rho[0]) <= 1e-12 * (1 + abs(rho[0]))
+        assert np.all((t >= lo) & (t <= hi))
+        # KKT of min |t|^2 s.t. c.t = rho, box: t_i = clip(mu c_i) with one mu for all cables
+        act = (c[:, 0] != 0) & (t[:, 0] > lo[:, 0] + 1e-9) & (t[:, 0] < hi[:, 0] - 1e-9)
+        if act.any():
+            mu = t[act, 0][0] / c[act, 0][0]
+            np.testing.assert_allclose(t[c[:, 0] != 0, 0],
+                                       np.clip(mu * c, lo, hi)[c[:, 0] != 0, 0], atol=1e-9)
+
+
 def test_min_inf_dual_is_the_force_gradient():
     S, F, _ = random_batch(4, 30, seed=13)
     sol = batch.min_inf(S, F, 0.1, 8.0)
@@ -509,3 +547,75 @@ def test_input_validation():
         batch.min_norm2(S, "force", 0, 1)
     with pytest.raises(ValueError, match="lam0"):
         batch.min_norm2(S, f, 0, 1, lam0=np.zeros((3, 2)))
+
+
+# ---------------------------------------------------------------------------- latency paths
+@pytest.mark.parametrize("n", [3, 4, 6])
+def test_small_batch_scalar_path_matches_vectorised(n):
+    """Batches of <= SMALL_BATCH poses run the Newton method in Python floats; every pose must
+    get the vectorised kernel's answer (same status, tensions to rounding)."""
+    S, F, rng = random_batch(n, 120, seed=60 + n, layout="random")
+    N = S.shape[0]
+    lo = rng.uniform(0.0, 0.3, (N, n))
+    hi = np.where(rng.random((N, n)) < 0.3, INF, lo + rng.uniform(1, 6, (N, n)))
+    r = rng.uniform(-1, 2, (N, n))
+    w = rng.uniform(0.5, 2, (N, n))
+    for kw in ({}, {"t_ref": r, "weights": w}):
+        big = batch.min_norm2(S, F, lo, hi, **kw)  # N > SMALL_BATCH: vectorised
+        assert N > batch.SMALL_BATCH
+        for i in range(0, N, 3):
+            one = batch.min_norm2(S[i:i + 1], F[i:i + 1], lo[i:i + 1], hi[i:i + 1],
+                                  **{k: v[i:i + 1] for k, v in kw.items()})
+            assert one.status[0] == big.status[i]
+            np.testing.assert_allclose(one.tensions[0], big.tensions[i], atol=1e-10,
+                                       equal_nan=True)
+            np.testing.assert_allclose(one.objective[0], big.objective[i], rtol=1e-9,
+                                       equal_nan=True)
+        few = batch.min_norm2(S[:5], F[:5], lo[:5], hi[:5], **{k: v[:5] for k, v in kw.items()})
+        np.testing.assert_allclose(few.tensions, big.tensions[:5], atol=1e-10, equal_nan=True)
+    # a warm start with the exact dual is certified at once
+    plain = batch.min_norm2(S, F, lo, hi)
+    warm = batch.min_norm2(S[:4], F[:4], lo[:4], hi[:4], lam0=plain.dual[:4])
+    ok = plain.optimal[:4]
+    assert ok.any()
+    assert np.all(warm.iterations[ok] == 0)
+
+
+def test_core_single_pose_fast_path_matches_general_path():
+    """build_problem / finalize take a shortcut for one pose with scalar bounds: it must give
+    what the general (batch) code gives for the same pose."""
+    from cddr_opt.allocation.core import MethodOutput, finalize
+
+    robot = CableRobot.paper_square()
+    rng = np.random.default_rng(70)
+    for _ in range(50):
+        x = rng.uniform(-0.3, 0.3, 2)
+        f = rng.normal(size=2)
+        fast = build_problem(robot.anchors, x, f, 0.1, 10.0)
+        general = build_problem(robot.anchors, x[None], f[None], 0.1, 10.0)
+        assert fast.single and not general.single
+        for name in ("x", "force", "t_min", "t_max", "S", "lengths"):
+            a, b = getattr(fast, name), getattr(general, name)
+            assert a.shape == b.shape and np.array_equal(a, b), name
+            assert a.flags.writeable == b.flags.writeable, name
+        sol = batch.min_norm2(fast.S, fast.force, fast.t_min, fast.t_max)
+        out = MethodOutput(sol.tensions, sol.status, sol.objective, "batch")
+        one, many = finalize(fast, out, "qp", 0.0, 1e-6), finalize(general, out, "qp", 0.0, 1e-6)
+        assert one.feasible == many.feasible[0] and one.status == many.status[0]
+        np.testing.assert_array_equal(one.tensions, many.tensions[0])
+        assert one.residual == pytest.approx(many.residual[0], abs=1e-15)
+        assert one.bound_violation == many.bound_violation[0]
+        # a claimed answer that breaks the bounds is not called feasible
+        bad = MethodOutput(sol.tensions - 1.0, sol.status, sol.objective, "batch")
+        b1, bm = finalize(fast, bad, "qp", 0.0, 1e-6), finalize(general, bad, "qp", 0.0, 1e-6)
+        assert b1.status == bm.status[0] == "verification failed"
+        assert np.isnan(b1.tensions).all() and np.isnan(b1.residual)
+    # invalid single poses still get the general path's errors
+    with pytest.raises(ValueError, match="x must be finite"):
+        build_problem(robot.anchors, [np.nan, 0.0], [0.0, 1.0], 0.1, 10.0)
+    with pytest.raises(ValueError, match="t_min > t_max for cable 1"):
+        build_problem(robot.anchors, [0.0, 0.0], [0.0, 1.0], 2.0, 1.0)
+    with pytest.raises(ValueError, match="t_min must be non-negative"):
+        build_problem(robot.anchors, [0.0, 0.0], [0.0, 1.0], -1.0, 1.0)
+    with pytest.raises(ValueError, match="force must be finite"):
+        build_problem(robot.anchors, [0.0, 0.0], [np.inf, 1.0], 0.0, 1.0)

@@ -51,6 +51,7 @@ for a cable robot, but any finite ``2 x n`` matrix is accepted).
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -149,9 +150,11 @@ class _PerCable:
             raise ValueError(
                 f"{name} must be broadcastable to ({N}, {n}), got shape {arr.shape}"
             ) from None
-        if arr.ndim < 2 or arr.shape[0] == 1:
+        if arr.ndim < 2 or arr.shape[0] == 1 or arr.strides[0] == 0:
+            # one row for every pose (also an (N, n) broadcast view, as built by allocate)
             self.shared = True
-            self.data = np.ascontiguousarray(np.broadcast_to(arr, (1, n)).T)
+            row = arr[:1] if arr.ndim == 2 else arr
+            self.data = np.ascontiguousarray(np.broadcast_to(row, (1, n)).T)
         else:
             self.shared = False
             self.data = np.broadcast_to(arr, (N, n))
@@ -814,7 +817,33 @@ def min_norm2(
         with ``t = clip(r + S^T lambda / w^2, t_min, t_max)``. Statuses: ``OPTIMAL``,
         ``INFEASIBLE`` (proved by :func:`feasible`), ``FAILED`` (only where ``S`` has rank < 2,
         i.e. all cables parallel, and the pose is feasible).
+
+    Notes
+    -----
+    Batches of at most :data:`SMALL_BATCH` poses run the same Newton method in Python floats
+    (a single pose takes a few microseconds instead of ~200); the poses it does not certify go
+    to the vectorised kernel.
     """
+    small = None
+    if lam0 is None or (isinstance(lam0, np.ndarray) and lam0.dtype == np.float64):
+        small = _small_inputs(S, f, t_min, t_max, ((t_ref, 0.0, False), (weights, 1.0, True)))
+    if small is not None and type(max_iter) is int and max_iter >= 0 and type(tol) is float \
+            and 0 < tol < 1e-3:
+        N = len(small[0])
+        lam_rows = None
+        if lam0 is not None:
+            if lam0.shape == (2,):
+                lam_rows = [lam0.tolist()] * N
+            elif lam0.shape == (N, 2):
+                lam_rows = lam0.tolist()
+        if lam0 is None or lam_rows is not None:
+            return _min_norm2_small(S, f, t_min, t_max, t_ref, weights, max_iter, chunk, tol,
+                                    small, lam_rows)
+    return _min_norm2_batch(S, f, t_min, t_max, t_ref, weights, max_iter, chunk, lam0, tol)
+
+
+def _min_norm2_batch(S, f, t_min, t_max, t_ref, weights, max_iter, chunk, lam0, tol):
+    """The vectorised :func:`min_norm2` (validation, chunks, Newton, fallback)."""
     inp = _Inputs(S, f, t_min, t_max)
     N, n = inp.N, inp.n
     tol = _check_tol(tol)
@@ -825,10 +854,14 @@ def min_norm2(
     if t_ref is not None:
         ref = _PerCable(t_ref, N, n, "t_ref")
         ref.check("t_ref")
+        if ref.shared and not ref.data.any():
+            ref = None  # zero reference: the plain (faster) formulas
     wts = None
     if weights is not None:
         wts = _PerCable(weights, N, n, "weights")
         wts.check("weights", positive=True)
+        if wts.shared and (wts.data == 1.0).all():
+            wts = None
     lam_in = None
     if lam0 is not None:
         lam_in = np.asarray(lam0, dtype=float)
@@ -1162,13 +1195,64 @@ def _tau_cols(S0, S1, f0, f1, lo, hi):
     return tau, np.stack([lam0, lam1]), binding, np.stack([V0[kstar, cols], V1[kstar, cols]])
 
 
+def _split_along(c, lo, hi, rho):
+    """Minimum 2-norm ``t`` with ``sum_i c_i t_i = rho``, ``lo <= t <= hi`` (per column), exact.
+
+    The 1-D dual: ``t_i = clip(mu c_i, lo_i, hi_i)`` and ``phi(mu) = sum_i c_i t_i`` is
+    non-decreasing and piecewise linear in ``mu`` with breakpoints ``lo_i / c_i``,
+    ``hi_i / c_i``; ``phi`` is evaluated at every breakpoint and the root interpolated on its
+    segment. Cables with ``c_i = 0`` take no part (``t_i = lo_i``). Returns ``t`` ``(n, m)``.
+    """
+    n, m = c.shape
+    lb = np.broadcast_to(lo, (n, m))
+    ub = np.broadcast_to(hi, (n, m))
+    act = c != 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        br = np.concatenate([np.where(act, lb / c, np.nan), np.where(act, ub / c, np.nan),
+                             np.full((1, m), np.inf)])  # a sentinel: argmax always hits
+    br = np.where(np.isfinite(br), br, np.inf)
+    br.sort(axis=0)
+    fin = np.isfinite(br)
+    bz = np.where(fin, br, 0.0)
+
+    def phi(mu):  # mu (K, m) -> (K, m)
+        t = np.minimum(np.maximum(mu[:, None] * c[None], lb[None]), ub[None])
+        return (np.where(act[None], c[None] * t, 0.0)).sum(1)
+
+    ph = np.where(fin, phi(bz), np.inf)
+    cols = np.arange(m)
+    j = np.argmax(ph >= rho, axis=0)  # first breakpoint with phi >= rho (inf rows qualify)
+    b = bz[j, cols]
+    pb = ph[j, cols]
+    first = j == 0
+    a = np.where(first, b, bz[np.maximum(j - 1, 0), cols])
+    pa = np.where(first, pb, ph[np.maximum(j - 1, 0), cols])
+    inner = ~first & fin[j, cols]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mu_in = a + (rho - pa) * (b - a) / (pb - pa)
+    # outside the breakpoints phi is linear with the slope of the cables free there
+    edge = np.where(first, b, a)
+    pe = np.where(first, pb, pa)
+    probe = np.where(first, edge - 1.0, edge + 1.0)  # a point inside the outer segment
+    t_e = np.minimum(np.maximum(probe * c, lb), ub)
+    free_e = act & (t_e > lb) & (t_e < ub)
+    slope_out = (c * c * free_e).sum(0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mu_out = edge + (rho - pe) / slope_out
+    mu_out = np.where(slope_out > 0, mu_out, edge)
+    mu = np.where(inner, mu_in, mu_out)
+    mu = np.where(np.isfinite(mu), mu, 0.0)
+    return np.where(act, np.minimum(np.maximum(mu * c, lb), ub), lb)
+
+
 def _facet_tensions(S0, S1, f0, f1, lo, cap, nu, tol):
     """The tensions of ``f`` on the edge of the zonotope ``S [lo, cap]`` with outer normal ``nu``.
 
-    Every cable with ``nu . s_i > 0`` is at ``cap_i``, with ``nu . s_i < 0`` at ``lo_i``; the one
-    cable parallel to the edge takes the rest. Returns ``t`` ``(n, m)`` and ``ok`` (exactly one
-    parallel cable, its tension within its bounds and the residual within the tolerance); other
-    poses need a sub-problem.
+    Every cable with ``nu . s_i > 0`` is at ``cap_i``, with ``nu . s_i < 0`` at ``lo_i``; the
+    cables parallel to the edge carry the rest, which lies along the edge: generically one cable
+    (its tension is then fixed), else the minimum 2-norm split among them (exact 1-D problem,
+    :func:`_split_along`). Returns ``t`` ``(n, m)`` and ``ok`` (the residual within the
+    tolerance); other poses need the 2-D sub-problem.
     """
     n, m = S0.shape
     lb = np.broadcast_to(lo, (n, m))
@@ -1181,19 +1265,17 @@ def _facet_tensions(S0, S1, f0, f1, lo, cap, nu, tol):
     t = np.where(up, ub, np.where(down, lb, 0.0))
     r0 = f0 - (S0 * t).sum(0)
     r1 = f1 - (S1 * t).sum(0)
-    k = np.argmax(par, axis=0)
-    cols = np.arange(m)
-    a0, a1 = S0[k, cols], S1[k, cols]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tk = (a0 * r0 + a1 * r1) / (a0 * a0 + a1 * a1)
-    band = tol * (1 + np.abs(tk))
-    inside = (tk >= lb[k, cols] - band) & (tk <= ub[k, cols] + band)
-    t[k, cols] = np.clip(tk, lb[k, cols], ub[k, cols])
+    # the edge direction e = perp(nu) / |nu|; the parallel cables pull along +-e
+    nn = np.hypot(nu[0], nu[1])
+    e0, e1 = -nu[1] / nn, nu[0] / nn
+    c = np.where(par, e0 * S0 + e1 * S1, 0.0)
+    tp = _split_along(c, lb, ub, e0 * r0 + e1 * r1)
+    t = np.where(par, tp, t)
     g0 = f0 - (S0 * t).sum(0)
     g1 = f1 - (S1 * t).sum(0)
     sn = np.abs(S0) + np.abs(S1)
     scale = np.abs(f0) + np.abs(f1) + (sn * np.abs(t)).sum(0)
-    ok = (par.sum(0) == 1) & inside & (np.abs(g0) + np.abs(g1) <= tol * scale)
+    ok = par.any(0) & (np.abs(g0) + np.abs(g1) <= tol * scale)
     return t, ok
 
 
@@ -1248,8 +1330,8 @@ def min_inf(
     IT = np.zeros(N, dtype=np.int64)
     rest = np.flatnonzero(feas & ~direct)
     if rest.size:
-        # no binding edge (tau* = max t_min), several cables parallel to it, or rounding: the
-        # minimum 2-norm tensions with t <= tau* (exact; the optimal set is then not a point)
+        # no binding edge (tau* = max t_min) or rounding: the minimum 2-norm tensions with
+        # t <= tau* (exact; the optimal set is then not a point)
         lo_r = inp.t_min.rows()[rest]
         cap = np.minimum(inp.t_max.rows()[rest], np.maximum(tau[rest], lo_r.max(1))[:, None])
         sol = min_norm2(inp.S[rest], inp.f[rest], lo_r, cap, chunk=chunk, tol=tol)
@@ -1343,3 +1425,279 @@ def lp_certificate(
         "dual": np.maximum(np.where(inf, -red, 0.0).max(1), 0.0),
         "gap": np.einsum("pi,pi->p", c, t) - q,
     }
+
+
+# ============================================================================ small batches
+#: Batches of at most this many poses take the scalar (latency) path: plain Python floats cost
+#: ~0.1 us an operation where a NumPy call costs ~1 us, which matters for a control loop that
+#: allocates one pose at a time. Poses that path cannot certify go to the vectorised kernel.
+SMALL_BATCH = 8
+_SCALAR_MAX_ITER = 10
+
+
+def _as_list_rows(value: object, N: int, n: int) -> list[list[float]] | None:
+    """``value`` (a number, ``(n,)``, ``(1, n)`` or ``(N, n)``) as N lists, or None if unusual."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        row = [float(value)] * n
+        return [row] * N
+    if isinstance(value, np.ndarray) and value.dtype == np.float64:
+        if value.shape == (N, n):
+            return value.tolist()
+        if value.shape == (n,):
+            return [value.tolist()] * N
+        if value.shape == (1, n):
+            return [value[0].tolist()] * N
+    return None
+
+
+def _small_inputs(S, f, t_min, t_max, extra=()):
+    """Lists for the scalar path, validated in Python, or None to use the vectorised path (which
+    also raises the errors). ``extra``: optional ``(value, default, positive)`` per-cable fields."""
+    if not (isinstance(S, np.ndarray) and S.dtype == np.float64 and S.ndim == 3
+            and S.shape[1] == 2 and 1 <= S.shape[0] <= SMALL_BATCH and S.shape[2] >= 2):
+        return None
+    N, _, n = S.shape
+    if not isinstance(f, np.ndarray) or f.dtype != np.float64:
+        return None
+    if f.shape == (2,):
+        F = [f.tolist()] * N
+    elif f.shape == (N, 2):
+        F = f.tolist()
+    else:
+        return None
+    Sl = S.tolist()
+    lo, hi = _as_list_rows(t_min, N, n), _as_list_rows(t_max, N, n)
+    if lo is None or hi is None:
+        return None
+    isfinite = math.isfinite
+    for p in range(N):
+        if not (all(map(isfinite, Sl[p][0])) and all(map(isfinite, Sl[p][1]))
+                and all(map(isfinite, F[p])) and all(map(isfinite, lo[p]))):
+            return None
+        for a, b in zip(lo[p], hi[p], strict=True):
+            if not a <= b or b != b:  # also NaN, -inf
+                return None
+    fields = []
+    for value, default, positive in extra:
+        if (isinstance(value, np.ndarray) and value.ndim == 2 and value.strides[0] == 0
+                and value.shape[0] == N and value[0].tolist() == [default] * n):
+            value = None  # the default broadcast to (N, n), as optimise.solve_qp passes it
+        if value is None:
+            fields.append([[default] * n] * N)
+            continue
+        rows = _as_list_rows(value, N, n)
+        if rows is None:
+            return None
+        for row in rows:
+            if not all(map(isfinite, row)) or (positive and not all(v > 0 for v in row)):
+                return None
+        fields.append(rows)
+    return Sl, F, lo, hi, fields
+
+
+def _solve2_scalar(h00, h01, h11, b0, b1):
+    """:func:`_solve2` for Python floats (symmetric elimination); None if singular."""
+    if h00 == 0.0:
+        return None
+    m = h01 / h00
+    s = h11 - m * h01
+    if s == 0.0:
+        return None
+    x1 = (b1 - m * b0) / s
+    return (b0 - h01 * x1) / h00, x1
+
+
+def _norm2_scalar(s0, s1, f0, f1, lo, hi, r, w2i, tol, start=None):
+    """The min 2-norm Newton method of :func:`_newton_norm2` for one pose, in Python floats.
+
+    Same start (:func:`_start`), direction (:func:`_newton_direction`), Armijo test, exact line
+    search and polishing step; no enumeration and no feasibility test: a pose it does not
+    certify within ``_SCALAR_MAX_ITER`` steps returns None and goes to the vectorised kernel.
+    ``start``: optional initial multipliers (a warm start). ``r`` and ``w2i`` may be None (zero
+    reference, unit weights). Returns ``(t, lam0, lam1, iterations)``.
+    """
+    n = len(s0)
+    plain = r is None and w2i is None
+    if r is None:
+        r = [0.0] * n
+    if w2i is None:
+        w2i = [1.0] * n
+    rows = []  # per cable: s0, s1, t_min, t_max, r, 1/w^2, the H entries, |s|_1
+    a00 = a01 = a11 = 0.0
+    for a, b, lw, up, ri, w in zip(s0, s1, lo, hi, r, w2i, strict=True):
+        q00, q01, q11 = a * a * w, a * b * w, b * b * w
+        a00 += q00
+        a01 += q01
+        a11 += q11
+        rows.append((a, b, lw, up, ri, w, q00, q01, q11, abs(a) + abs(b)))
+    atr = a00 + a11
+    if not a00 * a11 - a01 * a01 > 1e-8 * atr * atr:
+        return None  # nearly parallel columns: the vectorised kernel decides
+    sing_tol = 1e-10 * atr * atr
+    if start is None:
+        b0, b1 = f0, f1
+        if not plain:
+            b0 -= sum(a * ri for a, ri in zip(s0, r, strict=True))
+            b1 -= sum(b * ri for b, ri in zip(s1, r, strict=True))
+        lam = _solve2_scalar(a00, a01, a11, b0, b1)
+        if lam is None:
+            return None
+        l0, l1 = lam
+        if n >= 3:  # the active-set guess of _start: in-bounds cables plus the two largest
+            z = [ri + (l0 * a + l1 * b) * w for a, b, _, _, ri, w, *_ in rows]
+            k1 = k2 = -1
+            for i in range(n):
+                if z[i] < rows[i][3] and (k1 < 0 or z[i] > z[k1]):
+                    k1, k2 = i, k1
+                elif z[i] < rows[i][3] and (k2 < 0 or z[i] > z[k2]):
+                    k2 = i
+            h00 = h01 = h11 = 0.0
+            b0, b1 = f0, f1
+            for i, (a, b, lw, up, ri, _, q00, q01, q11, _) in enumerate(rows):
+                if i == k1 or i == k2 or lw < z[i] < up:
+                    h00 += q00
+                    h01 += q01
+                    h11 += q11
+                    b0 -= a * ri
+                    b1 -= b * ri
+                else:
+                    v = up if z[i] >= up else lw
+                    b0 -= a * v
+                    b1 -= b * v
+            if h00 * h11 - h01 * h01 > sing_tol and math.isfinite(b0 + b1):
+                got = _solve2_scalar(h00, h01, h11, b0, b1)
+                if got is not None:
+                    l0, l1 = got
+    else:
+        l0, l1 = start
+
+    def evaluate(l0, l1):
+        """z, t, residual g, its size, scale, q and the free-set matrix, in one pass."""
+        g0, g1 = f0, f1
+        scale = abs(f0) + abs(f1)
+        q = l0 * f0 + l1 * f1
+        h00 = h01 = h11 = 0.0
+        z, t = [], []
+        for a, b, lw, up, ri, w, q00, q01, q11, sa in rows:
+            zi = ri + (l0 * a + l1 * b) * w
+            if zi <= lw:
+                ti = lw
+            elif zi >= up:
+                ti = up
+            else:
+                ti = zi
+                h00 += q00
+                h01 += q01
+                h11 += q11
+            z.append(zi)
+            t.append(ti)
+            g0 -= a * ti
+            g1 -= b * ti
+            scale += sa * abs(ti)
+            if plain:
+                q += ti * (0.5 * ti - zi)
+            else:
+                q += (0.5 * (ti - ri) ** 2 - (zi - ri) * ti) / w
+        return z, t, g0, g1, abs(g0) + abs(g1), scale, q, h00, h01, h11
+
+    def direction(g0, g1, h00, h01, h11):
+        if h00 * h11 - h01 * h01 <= sing_tol:
+            if h00 + h11 <= 1e-12 * atr:
+                h00, h01, h11 = h00 + 1e-4 * a00, h01 + 1e-4 * a01, h11 + 1e-4 * a11
+            else:
+                c0, c1 = (h00, h01) if h00 >= h11 else (h01, h11)
+                nrm = math.hypot(c0, c1)
+                v0, v1 = -c1 / nrm, c0 / nrm
+                curv = 1e-4 * (a00 * v0 * v0 + 2 * a01 * v0 * v1 + a11 * v1 * v1)
+                h00, h01, h11 = h00 + curv * v0 * v0, h01 + curv * v0 * v1, h11 + curv * v1 * v1
+        return _solve2_scalar(h00, h01, h11, g0, g1)
+
+    z, t, g0, g1, res, scale, q, h00, h01, h11 = evaluate(l0, l1)
+    for it in range(_SCALAR_MAX_ITER + 1):
+        if res <= tol * scale:
+            if res > 1e-3 * tol * scale:  # polishing step
+                d = direction(g0, g1, h00, h01, h11)
+                if d is not None:
+                    out = evaluate(l0 + d[0], l1 + d[1])
+                    if out[4] < res:
+                        l0, l1, t = l0 + d[0], l1 + d[1], out[1]
+            return t, l0, l1, it
+        if it == _SCALAR_MAX_ITER:
+            return None
+        d = direction(g0, g1, h00, h01, h11)
+        if d is None or not math.isfinite(d[0] + d[1]):
+            return None
+        slope = g0 * d[0] + g1 * d[1]
+        n0, n1 = l0 + d[0], l1 + d[1]
+        out = evaluate(n0, n1)
+        if out[6] < q + 1e-4 * slope and out[4] > tol * out[5]:
+            # exact line search: phi'(alpha) = d.f - sum_i sig_i clip(z_i + alpha c_i)
+            sig = [a * d[0] + b * d[1] for a, b, *_ in rows]
+            c = [sg * row[5] for sg, row in zip(sig, rows, strict=True)]
+            dfd = d[0] * f0 + d[1] * f1
+            br = sorted({x for ci, zi, (_, _, lw, up, *_) in zip(c, z, rows, strict=True)
+                         if ci != 0.0 for x in ((lw - zi) / ci, (up - zi) / ci)
+                         if 0.0 < x < math.inf})
+            a_prev, dp_prev, alpha = 0.0, slope, None
+            for x in br:
+                dp = dfd
+                for sg, ci, zi, (_, _, lw, up, *_) in zip(sig, c, z, rows, strict=True):
+                    dp -= sg * min(max(zi + x * ci, lw), up)
+                if dp <= 0.0:
+                    alpha = a_prev + dp_prev * (x - a_prev) / (dp_prev - dp)
+                    break
+                a_prev, dp_prev = x, dp
+            if alpha is None:
+                s_inf = sum(sg * ci for sg, ci, row in zip(sig, c, rows, strict=True)
+                            if ci > 0.0 and row[3] == math.inf)
+                if not s_inf > 0.0:
+                    return None  # q grows without bound: infeasible, the vectorised test says
+                alpha = a_prev + dp_prev / s_inf
+            n0, n1 = l0 + alpha * d[0], l1 + alpha * d[1]
+            out = evaluate(n0, n1)
+        l0, l1 = n0, n1
+        z, t, g0, g1, res, scale, q, h00, h01, h11 = out
+    return None
+
+
+def _min_norm2_small(S, f, t_min, t_max, t_ref, weights, max_iter, chunk, tol, small, lam_rows):
+    """:func:`min_norm2` for a small batch: the scalar Newton method pose by pose, the
+    vectorised kernel for the poses it leaves."""
+    Sl, F, lo, hi, (R, W) = small
+    N, n = len(Sl), len(Sl[0][0])
+    T = [[math.nan] * n] * N
+    LAM = [[math.nan, math.nan]] * N
+    status = [FAILED] * N
+    IT = [0] * N
+    obj = [math.nan] * N
+    hard = []
+    plain_r = R[0] is R[-1] and not any(R[0])  # the default [[0.0] * n] * N
+    plain_w = W[0] is W[-1] and all(v == 1.0 for v in W[0])
+    for p in range(N):
+        w2i = None if plain_w else [1.0 / (w * w) for w in W[p]]
+        start = None
+        if lam_rows is not None and all(map(math.isfinite, lam_rows[p])):
+            start = lam_rows[p]
+        got = _norm2_scalar(Sl[p][0], Sl[p][1], F[p][0], F[p][1], lo[p], hi[p],
+                            None if plain_r else R[p], w2i, tol, start)
+        if got is None or got[3] > max_iter:
+            hard.append(p)
+            continue
+        t, l0, l1, it = got
+        T[p], LAM[p], status[p], IT[p] = t, [l0, l1], OPTIMAL, it
+        obj[p] = sum((W[p][i] * (t[i] - R[p][i])) ** 2 for i in range(n))
+    sol = BatchSolution(np.array(T, dtype=float), np.array(status, dtype=np.int8),
+                        np.array(obj, dtype=float), np.array(LAM, dtype=float),
+                        np.array(IT, dtype=np.int64))
+    if hard:
+        h = np.array(hard)
+        lam_h = None if lam_rows is None else np.array([lam_rows[p] for p in hard])
+
+        def rows(v):
+            return v[h] if isinstance(v, np.ndarray) and v.ndim == 2 and v.shape[0] == N else v
+
+        sub = _min_norm2_batch(S[h], f[h] if f.ndim == 2 else f, rows(t_min), rows(t_max),
+                               rows(t_ref), rows(weights), max_iter, chunk, lam_h, tol)
+        for name in ("tensions", "status", "objective", "dual", "iterations"):
+            getattr(sol, name)[h] = getattr(sub, name)
+    return sol

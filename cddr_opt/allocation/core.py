@@ -349,6 +349,35 @@ def build_problem(
     A pose on an anchor raises :class:`~cddr_opt.SingularPoseError`; NaN poses, forces or bounds
     and ``t_min > t_max`` raise ValueError.
     """
+    # Fast path for one valid pose with scalar bounds (a control loop's call): the arithmetic of
+    # the general code below with a few NumPy calls instead of ~30. Anything else -- batches,
+    # array bounds, and every invalid input (so every error message) -- takes the general code.
+    # ``v - v == 0.0`` is the finiteness test of a float (it is NaN for inf and NaN).
+    if type(x) in (list, tuple) and len(x) == 2 and all(type(v) in (float, int) for v in x):
+        x = np.asarray(x, dtype=float)
+    if type(force) in (list, tuple) and len(force) == 2 and all(
+            type(v) in (float, int) for v in force):
+        force = np.asarray(force, dtype=float)
+    if (isinstance(x, np.ndarray) and x.shape == (2,) and x.dtype == np.float64
+            and isinstance(force, np.ndarray) and force.shape == (2,)
+            and force.dtype == np.float64 and type(t_min) in (float, int)
+            and type(t_max) in (float, int)):
+        x0, x1 = x.tolist()
+        f0, f1 = force.tolist()
+        lo, hi = float(t_min), float(t_max)
+        if (x0 - x0 == 0.0 and x1 - x1 == 0.0 and f0 - f0 == 0.0 and f1 - f1 == 0.0
+                and lo - lo == 0.0 and 0.0 <= lo <= hi):
+            n = anchors.shape[0]
+            d = x[None, :] - anchors
+            L = np.hypot(d[:, 0], d[:, 1])
+            scale = max(map(abs, anchors.ravel().tolist())) or 1.0
+            if min(L.tolist()) > 1e-12 * scale:
+                S = -(d / L[:, None]).T[None]
+                # read-only like the general path's broadcast views (np.broadcast_to costs
+                # ~3 us a call, more than everything else here)
+                F, tmin, tmax = force[None, :], np.full((1, n), lo), np.full((1, n), hi)
+                F.flags.writeable = tmin.flags.writeable = tmax.flags.writeable = False
+                return AllocationProblem(anchors, x[None, :], F, tmin, tmax, S, L[None], True)
     X, single = as_poses(x)
     N, n = X.shape[0], anchors.shape[0]
     F = np.asarray(force, dtype=float) if not isinstance(force, (str, bytes)) else None
@@ -459,6 +488,36 @@ def finalize(
     problem: AllocationProblem, out: MethodOutput, method: str, elapsed: float, verify_tol: float
 ) -> Allocation:
     """Check a method's output and package it as an :class:`Allocation`."""
+    if problem.single:
+        # One pose: the checks of verify_tensions in Python floats (a few microseconds instead
+        # of ~40); the residual may differ from the batch formula in its last bit.
+        T = np.array(out.tensions, dtype=float, copy=True)
+        code = int(out.status[0])
+        obj = float(out.objective[0])
+        t = T[0].tolist()
+        feasible = code in _FEASIBLE_CODES and all(v - v == 0.0 for v in t)
+        res = viol = float("nan")
+        if feasible:
+            f0, f1 = problem.force[0].tolist()
+            r0, r1 = -f0, -f1
+            for a, b, v in zip(*problem.S[0].tolist(), t, strict=True):
+                r0 += a * v
+                r1 += b * v
+            res = float(np.hypot(r0, r1))
+            lo, hi = problem.t_min[0].tolist(), problem.t_max[0].tolist()
+            viol = max(0.0, *(max(a - v, v - b) for a, v, b in zip(lo, t, hi, strict=True)))
+            bmax = max(b if b - b == 0.0 else a for a, b in zip(lo, hi, strict=True))
+            scale = max(max(1.0, float(np.hypot(f0, f1))), bmax)
+            feasible = res <= verify_tol * scale and viol <= verify_tol * scale
+            if not feasible:
+                code = UNVERIFIED
+        elif code in _FEASIBLE_CODES:
+            code = UNVERIFIED
+        if not feasible:
+            T[0] = np.nan
+            obj = res = viol = float("nan")
+        return Allocation(T[0], feasible, STATUSES[code], obj, res, viol, method, out.backend,
+                          elapsed, dict(out.extras))
     T = np.array(out.tensions, dtype=float, copy=True)
     status = np.array(out.status, dtype=np.int8, copy=True)
     obj = np.array(out.objective, dtype=float, copy=True)
