@@ -573,6 +573,14 @@ def test_small_batch_scalar_path_matches_vectorised(n):
                                        equal_nan=True)
         few = batch.min_norm2(S[:5], F[:5], lo[:5], hi[:5], **{k: v[:5] for k, v in kw.items()})
         np.testing.assert_allclose(few.tensions, big.tensions[:5], atol=1e-10, equal_nan=True)
+    for c in (np.ones(n), rng.uniform(-0.5, 1.5, (N, n))):
+        big1 = batch.min_norm1(S, F, lo, hi, cost=c)
+        for i in range(0, N, 3):
+            ci = c if c.ndim == 1 else c[i:i + 1]
+            one = batch.min_norm1(S[i:i + 1], F[i:i + 1], lo[i:i + 1], hi[i:i + 1], cost=ci)
+            assert one.status[0] == big1.status[i]
+            np.testing.assert_allclose(one.objective[0], big1.objective[i], rtol=1e-10,
+                                       atol=1e-12, equal_nan=True)
     # a warm start with the exact dual is certified at once
     plain = batch.min_norm2(S, F, lo, hi)
     warm = batch.min_norm2(S[:4], F[:4], lo[:4], hi[:4], lam0=plain.dual[:4])

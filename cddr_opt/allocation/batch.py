@@ -824,6 +824,7 @@ def min_norm2(
     (a single pose takes a few microseconds instead of ~200); the poses it does not certify go
     to the vectorised kernel.
     """
+    chunk = _check_chunk(chunk)
     small = None
     if lam0 is None or (isinstance(lam0, np.ndarray) and lam0.dtype == np.float64):
         small = _small_inputs(S, f, t_min, t_max, ((t_ref, 0.0, False), (weights, 1.0, True)))
@@ -1114,6 +1115,22 @@ def min_norm1(
         between). Statuses ``OPTIMAL``, ``INFEASIBLE``, ``UNBOUNDED`` (some ``c_i < 0`` with
         ``t_max_i = inf``), ``FAILED`` (rank-deficient ``S`` only).
     """
+    chunk = _check_chunk(chunk)
+    if type(tol) is float and 0 < tol < 1e-3:
+        small = _small_inputs(S, f, t_min, t_max, ((cost, 1.0, False),))
+        if small is not None:
+            Sl, F, lo, hi, (C,) = small
+            N = len(Sl)
+            got = [_norm1_scalar(Sl[p][0], Sl[p][1], F[p][0], F[p][1], lo[p], hi[p], C[p], tol)
+                   for p in range(N)]
+            if all(g is not None for g in got):  # else the vectorised kernel takes the batch
+                T = [g[0] for g in got]
+                return BatchSolution(
+                    np.array(T, dtype=float), np.full(N, OPTIMAL, dtype=np.int8),
+                    np.array([sum(a * b for a, b in zip(t, cp, strict=True))
+                              for t, cp in zip(T, C, strict=True)], dtype=float),
+                    np.array([[g[1], g[2]] for g in got], dtype=float),
+                    np.ones(N, dtype=np.int64))
     inp = _Inputs(S, f, t_min, t_max)
     N, n = inp.N, inp.n
     tol = _check_tol(tol)
@@ -1701,3 +1718,75 @@ def _min_norm2_small(S, f, t_min, t_max, t_ref, weights, max_iter, chunk, tol, s
         for name in ("tensions", "status", "objective", "dual", "iterations"):
             getattr(sol, name)[h] = getattr(sub, name)
     return sol
+
+
+def _norm1_scalar(s0, s1, f0, f1, lo, hi, c, tol):
+    """:func:`_lp_chunk` for one pose in Python floats: the best dual vertex and its primal.
+
+    Returns ``(t, lam0, lam1)``, or None (ties, rounding, infeasible or unbounded poses, or
+    parallel cables) to leave the pose to the vectorised kernel.
+    """
+    n = len(s0)
+    rng = range(n)
+    sn = [abs(a) + abs(b) for a, b in zip(s0, s1, strict=True)]
+    g0 = f0 - sum(a * v for a, v in zip(s0, lo, strict=True))
+    g1 = f1 - sum(b * v for b, v in zip(s1, lo, strict=True))
+    D = [b - a for a, b in zip(lo, hi, strict=True)]
+    best = None
+    best_q = -math.inf
+    for j in range(n - 1):
+        aj, bj, cj = s0[j], s1[j], c[j]
+        for k in range(j + 1, n):
+            det = aj * s1[k] - bj * s0[k]
+            if not abs(det) > _PARALLEL_TOL * sn[j] * sn[k]:
+                continue
+            l0 = (cj * s1[k] - c[k] * bj) / det
+            l1 = (aj * c[k] - s0[k] * cj) / det
+            q = l0 * g0 + l1 * g1
+            size = abs(l0) + abs(l1)
+            for i in rng:
+                if i == j or i == k:
+                    continue
+                red = c[i] - (s0[i] * l0 + s1[i] * l1)
+                if red < 0.0:
+                    if D[i] == math.inf:
+                        if red < -0.1 * _TIE_TOL * (abs(c[i]) + sn[i] * size):
+                            q = -math.inf
+                            break
+                    else:
+                        q += D[i] * red
+            if q > best_q:
+                best_q, best = q, (j, k, l0, l1)
+    if best is None or best_q == -math.inf:
+        return None
+    j, k, l0, l1 = best
+    size = abs(l0) + abs(l1)
+    t = [0.0] * n
+    h0, h1 = f0, f1
+    for i in rng:
+        if i == j or i == k:
+            continue
+        red = c[i] - (s0[i] * l0 + s1[i] * l1)
+        ttol = _TIE_TOL * (abs(c[i]) + sn[i] * size)
+        if red > ttol:
+            t[i] = lo[i]
+        elif red < -ttol and hi[i] < math.inf:
+            t[i] = hi[i]
+        else:
+            return None  # a tie (alternative optima): the vectorised kernel breaks it
+        h0 -= s0[i] * t[i]
+        h1 -= s1[i] * t[i]
+    det = s0[j] * s1[k] - s1[j] * s0[k]
+    t[j] = (h0 * s1[k] - h1 * s0[k]) / det
+    t[k] = (s0[j] * h1 - s1[j] * h0) / det
+    scale = abs(f0) + abs(f1) + sum(a * abs(v) for a, v in zip(sn, t, strict=True))
+    btol = tol * scale
+    for i in (j, k):
+        if not lo[i] - btol <= t[i] <= hi[i] + btol:
+            return None
+        t[i] = min(max(t[i], lo[i]), hi[i])
+    r0 = f0 - sum(a * v for a, v in zip(s0, t, strict=True))
+    r1 = f1 - sum(b * v for b, v in zip(s1, t, strict=True))
+    if not abs(r0) + abs(r1) <= tol * scale:
+        return None
+    return t, l0, l1
