@@ -19,7 +19,6 @@ from problems import feasible_reference, qp_reference
 
 from cddr_opt import CableRobot, allocate, available_methods, method_info
 from cddr_opt.allocation.closed_form import (
-    available_force_margin,
     closed_form_tensions,
     reference_tension,
     solve_closed_form,
@@ -138,8 +137,9 @@ def test_hand_square_centre():
     for variant in ("basic", "improved"):
         b = allocate(robot, c, [12 * SQ2, 0.0], "closed-form", 0.0, 10.0, variant=variant)
         assert b.status == "infeasible"
-    p = build_problem(robot.anchors, c, [12 * SQ2, 0.0], 0.0, 10.0)
-    assert available_force_margin(p.S, p.force, p.t_min, p.t_max)[0] == pytest.approx(-2.0)
+    from cddr_opt.workspace import capacity_margin
+
+    assert capacity_margin(robot, c, [12 * SQ2, 0.0], 0.0, 10.0) == pytest.approx(-2.0)
 
 
 def test_improved_can_fail_where_tensions_exist():
@@ -288,35 +288,6 @@ def test_status_agrees_with_lp_feasibility(batches):
         total["improved_ok"] += int(a.feasible.sum())
     assert total["infeasible"] > 30 and total["lp_ok"] > 100
     assert total["improved_ok"] >= 0.9 * total["lp_ok"]  # measured: see the report
-
-
-def test_margin_matches_workspace_capacity_margin(batches):
-    """The closed-form module's own zonotope test against the workspace module's margin.
-
-    Both are ``min (h_Z(w) - w.f)`` over unit directions ``w``; workspace uses the facet normals
-    of ``Z`` (the capacity margin), closed_form the superset ``+-s_j, +-s_j^perp``.
-    """
-    from cddr_opt.workspace import capacity_margin
-
-    rng = np.random.default_rng(3)
-    for robot, X, F, lo, hi in batches[:6]:
-        for upper in (hi, np.where(rng.random(hi.shape) < 0.5, np.inf, hi)):
-            p = build_problem(robot.anchors, X, F, lo, upper)
-            mine = available_force_margin(p.S, p.force, p.t_min, p.t_max)
-            theirs = np.array([capacity_margin(robot, X[k], F[k], lo[k], upper[k])
-                               for k in range(len(X))])
-            finite = np.isfinite(theirs)
-            np.testing.assert_array_equal(np.isfinite(mine), finite)
-            # same value where the force is reachable (distance to the nearest edge of Z);
-            # beyond Z the extra directions +-s_j can only give a larger (still valid) deficit
-            inside = finite & (theirs >= 0)
-            np.testing.assert_allclose(mine[inside], theirs[inside], atol=1e-9)
-            assert np.all(mine[finite] <= theirs[finite] + 1e-9)
-            assert np.all((mine < 0) == (theirs < 0))
-            feas = feasible_reference(p.S, F, lo, upper)
-            sc = force_scale(F, lo, upper)
-            clear = np.abs(mine) > 1e-6 * sc
-            np.testing.assert_array_equal((mine >= 0)[clear], feas[clear])
 
 
 def test_unbounded_needs_t_mid():

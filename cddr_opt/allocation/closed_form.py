@@ -43,14 +43,15 @@ the force provably cannot be produced within the bounds: ``f`` lies outside the 
 set ``Z = {S t : t_min <= t <= t_max}`` (Bouchard, Gosselin & Moore 2010, "On the ability of a
 cable-driven robot to generate a prescribed set of wrenches", *ASME J. Mechanisms and Robotics*
 2(1)), which in the plane is a (possibly unbounded) zonogon whose edges are parallel to the
-columns ``s_j`` of ``S``: :func:`available_force_margin` tests it exactly with the ``4 n`` support
-directions ``+-s_j, +-s_j^perp``. Otherwise the status is ``bounds exceeded``.
+columns ``s_j`` of ``S``: :func:`cddr_opt.allocation.batch.feasible` tests it exactly with the
+support function along the edge normals. Otherwise the status is ``bounds exceeded``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .batch import feasible
 from .core import (
     BOUNDS_EXCEEDED,
     FEASIBLE,
@@ -63,7 +64,6 @@ from .core import (
 
 __all__ = [
     "VARIANTS",
-    "available_force_margin",
     "closed_form_tensions",
     "reference_tension",
     "solve_closed_form",
@@ -124,52 +124,6 @@ def reference_tension(
     return np.array(arr, dtype=float)
 
 
-def available_force_margin(
-    S: np.ndarray, force: np.ndarray, t_min: np.ndarray, t_max: np.ndarray
-) -> np.ndarray:
-    """How far ``f`` is inside the available force set ``Z = {S t : t_min <= t <= t_max}`` [N].
-
-    ``Z = S t_min + sum_j [0, t_max_j - t_min_j] s_j`` is a Minkowski sum of segments (rays where
-    ``t_max_j = inf``) along the columns ``s_j`` of ``S`` (9), with support function
-    ``h(w) = w.S t_min + sum_j (t_max_j - t_min_j) max(0, w.s_j)``. In the plane every edge of
-    ``Z`` is parallel to some ``s_j`` (and a degenerate ``Z``, a point, segment or ray, is cut
-    out by directions along and across some ``s_j``), so ``f`` is in ``Z`` -- feasible tensions
-    exist -- if and only if ``w.f <= h(w)`` for the ``4 n`` unit directions
-    ``w = +-s_j/|s_j|, +-s_j^perp/|s_j|``.
-
-    Parameters
-    ----------
-    S : ndarray ``(N, 2, n)``
-        Structure matrices (9).
-    force : ndarray ``(N, 2)``
-        Forces [N].
-    t_min, t_max : ndarray ``(N, n)``
-        Bounds [N] (``t_max`` may be ``inf``).
-
-    Returns
-    -------
-    ndarray ``(N,)``
-        ``min_w (h(w) - w.f)`` [N]: non-negative iff the pose is feasible; ``inf`` when ``Z`` is
-        the whole plane. For an infeasible force its magnitude is a lower bound of the distance
-        from ``f`` to ``Z``.
-    """
-    norm = np.hypot(S[:, 0], S[:, 1])  # (N, n)
-    u = S / np.where(norm > 0, norm, 1.0)[:, None, :]
-    perp = np.stack([-u[:, 1], u[:, 0]], axis=1)
-    W = np.concatenate([u, -u, perp, -perp], axis=2)  # (N, 2, 4n) unit test directions
-    usable = np.tile(norm > 0, (1, 4))  # (N, 4n)
-    P = np.einsum("pdk,pdj->pkj", W, S)  # (N, 4n, n): w_k . s_j
-    P = np.where(np.abs(P) <= 1e-13 * norm[:, None, :], 0.0, P)  # exact zeros (w perp s_j)
-    delta = t_max - t_min
-    pos = P > 0
-    hits_ray = np.any(pos & ~np.isfinite(delta)[:, None, :], axis=2)
-    seg = np.einsum("pkj,pj->pk", np.where(pos, P, 0.0), np.where(np.isfinite(delta), delta, 0.0))
-    h = np.einsum("pkj,pj->pk", P, t_min) + seg
-    wf = np.einsum("pdk,pd->pk", W, force)
-    margin = np.where(hits_ray | ~usable, np.inf, h - wf)
-    return margin.min(axis=1)
-
-
 def _free_solution(
     S: np.ndarray, free: np.ndarray, t_known: np.ndarray, t_ref: np.ndarray, force: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -227,7 +181,7 @@ def closed_form_tensions(
         ``FEASIBLE``, ``BOUNDS_EXCEEDED`` or ``INFEASIBLE`` codes.
     extras : dict
         ``iterations`` (cables fixed at a bound, ``(N,)``), ``fixed`` (``(N, n)`` bool: which
-        cables the improved method fixed), ``available_force_margin`` (``(N,)`` [N]).
+        cables the improved method fixed).
     """
     if variant not in VARIANTS:
         raise ValueError(f"unknown closed-form variant {variant!r}; use 'improved' or 'basic'")
@@ -266,11 +220,13 @@ def closed_form_tensions(
         free[g, i[go]] = False
         known[g, i[go]] = bound[go]
     T[ok_rows] = np.clip(T[ok_rows], t_min[ok_rows], t_max[ok_rows])
-    margin = available_force_margin(S, force, t_min, t_max)
     status = np.full(N, BOUNDS_EXCEEDED, dtype=np.int8)
-    status[~ok_rows & (margin < -tol[:, 0])] = INFEASIBLE
+    failed = ~ok_rows
+    if np.any(failed):
+        exists = feasible(S[failed], force[failed], t_min[failed], t_max[failed])
+        status[np.flatnonzero(failed)[~exists]] = INFEASIBLE
     status[ok_rows] = FEASIBLE
-    extras = {"iterations": iterations, "fixed": ~free, "available_force_margin": margin}
+    extras = {"iterations": iterations, "fixed": ~free}
     return T, status, extras
 
 
@@ -308,7 +264,7 @@ def solve_closed_form(
         tensions can (the force is outside the available force set), ``bounds exceeded``
         where the method failed although feasible tensions exist. The objective is
         ``||t - t_m||_2^2`` [N^2]. ``extras``: ``t_mid``, ``variant``, ``iterations``, ``fixed``,
-        ``available_force_margin``, and ``raw_tensions`` (the last, possibly bound-breaking,
+        and ``raw_tensions`` (the last, possibly bound-breaking,
         answer of every pose).
     """
     warn_ignored(options, "closed-form")
