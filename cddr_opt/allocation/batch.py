@@ -360,11 +360,12 @@ class _Norm2Chunk:
             P01 = P01 * w2i
             P11 = P11 * w2i
         self.P00, self.P01, self.P11 = P00, P01, P11
+        self.A00, self.A01, self.A11 = P00.sum(0), P01.sum(0), P11.sum(0)  # all cables free
         self.sn = np.abs(S0) + np.abs(S1)
 
     def subset(self, sel: np.ndarray) -> _Norm2Chunk:
         new = object.__new__(_Norm2Chunk)
-        for k in ("S0", "S1", "f0", "f1", "P00", "P01", "P11", "sn"):
+        for k in ("S0", "S1", "f0", "f1", "P00", "P01", "P11", "sn", "A00", "A01", "A11"):
             setattr(new, k, getattr(self, k)[..., sel])
         for k in ("lo", "hi", "r", "w2i"):
             setattr(new, k, _sub(getattr(self, k), sel, self.shared[k]))
@@ -419,40 +420,59 @@ def _solve2(h00, h01, h11, b0, b1):
     return x0, x1
 
 
-def _line_search(z, c, lo, hi, sig, slope0, dfd):
+def _line_search(z, c, lo, hi, sig, slope0):
     """Exact maximiser ``alpha > 0`` of ``phi(alpha) = q(lambda + alpha d)``.
 
     ``phi'(alpha) = d.f - sum_i sig_i clip(z_i + alpha c_i, l_i, u_i)`` is non-increasing and
-    piecewise linear with breakpoints where a ``z_i`` crosses a bound; it is evaluated at every
-    breakpoint and its root interpolated on the bracketing segment (exact, no tolerance).
-    ``sig_i = s_i . d``, ``c_i = sig_i / w_i^2``, ``slope0 = phi'(0) > 0``. Returns ``alpha``
-    and a flag for directions along which ``q`` grows without bound (infeasible poses).
+    piecewise linear: cable ``i`` adds ``-kappa_i = -sig_i c_i`` to its slope while it is free,
+    i.e. between the crossings of its two bounds. Sorting those ``2n`` events and accumulating
+    the slope changes gives ``phi'`` at every event in ``O(n)`` per pose; the root is then found
+    on the bracketing segment (exact up to rounding). ``sig_i = s_i . d``, ``c_i = sig_i / w_i^2``,
+    ``slope0 = phi'(0) > 0``. Returns ``alpha`` and a flag for directions along which ``q``
+    grows without bound (infeasible poses).
     """
-    k = z.shape[1]
+    kappa = sig * c  # >= 0
     with np.errstate(divide="ignore", invalid="ignore"):
-        br = np.concatenate([(lo - z) / c, (hi - z) / c, np.full((1, k), np.inf)])
-    br[~(br > 0)] = np.inf  # NaN (c = 0) and non-positive crossings
-    br.sort(axis=0)
-    fin = np.isfinite(br)
-    brz = np.where(fin, br, 0.0)
-    tb = np.minimum(np.maximum(z[None] + brz[:, None] * c[None], lo), hi)
-    dphi = dfd[None] - (sig[None] * tb).sum(1)
-    dphi[~fin] = -np.inf
-    first = np.argmax(dphi <= 0, axis=0)  # the sentinel row guarantees a hit
+        a_lo = (lo - z) / c
+        a_hi = (hi - z) / c
+    rising = c > 0
+    enter = np.where(rising, a_lo, a_hi)  # the cable is free for enter < alpha < leave
+    leave = np.where(rising, a_hi, a_lo)
+    still = c == 0
+    enter = np.where(still, -np.inf, enter)
+    leave = np.where(still, np.inf, leave)
+    free0 = (enter <= 0) & (leave > 0)
+    s0 = -(kappa * free0).sum(0)
+    ev_in = enter > 0
+    ev_out = (leave > 0) & np.isfinite(leave)
+    A = np.concatenate([np.where(ev_in, enter, np.inf), np.where(ev_out, leave, np.inf)])
+    dS = np.concatenate([-kappa * ev_in, kappa * ev_out])
+    order = np.argsort(A, axis=0)
+    A = np.take_along_axis(A, order, axis=0)
+    dS = np.take_along_axis(dS, order, axis=0)
+    fin = np.isfinite(A)
+    Az = np.where(fin, A, 0.0)
+    prev_A = np.concatenate([np.zeros_like(Az[:1]), Az[:-1]])
+    step = np.where(fin, Az - prev_A, 0.0)
+    slope_before = s0 + np.concatenate([np.zeros_like(dS[:1]), np.cumsum(dS, axis=0)[:-1]])
+    dphi = slope0 + np.cumsum(slope_before * step, axis=0)  # phi' at each event
+    hit = fin & (dphi <= 0)
+    found = hit.any(0)
+    k = A.shape[1]
     cols = np.arange(k)
-    prev = first - 1
-    a = np.where(prev >= 0, brz[np.maximum(prev, 0), cols], 0.0)
+    j = np.argmax(hit, axis=0)
+    nfin = fin.sum(0)
+    jj = np.where(found, j, nfin)  # the segment index: beyond the last event if not found
+    prev = jj - 1
+    a = np.where(prev >= 0, Az[np.maximum(prev, 0), cols], 0.0)
     da = np.where(prev >= 0, dphi[np.maximum(prev, 0), cols], slope0)
-    b = br[first, cols]
-    db = dphi[first, cols]
-    beyond = ~np.isfinite(b)
-    # beyond the last breakpoint only cables rising towards t_max = inf stay free
-    slope_inf = (sig * c * ((c > 0) & np.isinf(hi))).sum(0)
+    # beyond the last event only cables rising towards t_max = inf are free (computed directly:
+    # the accumulated slope would leave a rounding residue where it should be exactly 0)
+    s_inf = -(kappa * (rising & np.isinf(hi))).sum(0)
+    s_seg = np.where(found, slope_before[np.minimum(jj, A.shape[0] - 1), cols], s_inf)
+    unbounded = ~found & ~(s_seg < 0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        alpha_seg = a + da * (b - a) / (da - db)
-        alpha_inf = a + da / slope_inf
-    alpha = np.where(beyond, alpha_inf, alpha_seg)
-    unbounded = beyond & ~(slope_inf > 0)
+        alpha = a + da / -s_seg
     alpha = np.where(unbounded | ~np.isfinite(alpha), np.maximum(2.0 * a, 1.0), alpha)
     return alpha, unbounded
 
@@ -470,7 +490,7 @@ def _newton_direction(ch: _Norm2Chunk, z, g0, g1):
     h00, h01, h11 = ch.hessian(free)
     det = h00 * h11 - h01 * h01
     tr = h00 + h11
-    a00, a01, a11 = ch.hessian(True)
+    a00, a01, a11 = ch.A00, ch.A01, ch.A11
     atr = a00 + a11
     sing = det <= 1e-10 * atr * atr
     if sing.any():
@@ -518,8 +538,7 @@ def _newton_norm2(ch: _Norm2Chunk, lam0, lam1, max_iter, tol, rtol_feas, status,
                 zb = sub.z(plam0[sel], plam1[sel])
                 sig = d0 * sub.S0 + d1 * sub.S1
                 c = sig * sub.w2i if sub.w2i is not None else sig
-                dfd = d0 * sub.f0 + d1 * sub.f1
-                alpha, _ = _line_search(zb, c, sub.lo, sub.hi, sig, slope_prev[sel], dfd)
+                alpha, _ = _line_search(zb, c, sub.lo, sub.hi, sig, slope_prev[sel])
                 lam0[sel] = plam0[sel] + alpha * d0
                 lam1[sel] = plam1[sel] + alpha * d1
                 zs, ts, h0, h1, cs, qs = sub.evaluate(lam0[sel], lam1[sel], tol)
@@ -624,8 +643,7 @@ def _enumerate_norm2(ch: _Norm2Chunk, tol: float):
     best_res = np.full(m, np.inf)
     best0 = np.full(m, np.nan)
     best1 = np.full(m, np.nan)
-    a00, _, a11 = ch.hessian(True)
-    tr = a00 + a11
+    tr = ch.A00 + ch.A11
     lo = np.broadcast_to(ch.lo, (n, m))
     hi = np.broadcast_to(ch.hi, (n, m))
     r = np.zeros((n, m)) if ch.r is None else np.broadcast_to(ch.r, (n, m))
@@ -696,7 +714,7 @@ def _start(ch: _Norm2Chunk, a00, a01, a11):
     with random unit forces this start is already optimal for ~70% of the poses (a heuristic
     only: the answer is certified whatever the start).
     """
-    n, m = ch.S0.shape
+    n = ch.S0.shape[0]
     b0, b1 = ch.f0, ch.f1
     if ch.r is not None:
         b0 = b0 - (ch.S0 * ch.r).sum(0)
@@ -706,13 +724,9 @@ def _start(ch: _Norm2Chunk, a00, a01, a11):
         return lam0, lam1
     z = ch.z(lam0, lam1)
     above = z >= ch.hi
-    free = (z > ch.lo) & ~above
     score = np.where(above, -np.inf, z)
-    cols = np.arange(m)
-    for _ in range(2):
-        k = np.argmax(score, axis=0)
-        free[k, cols] = True
-        score[k, cols] = -np.inf
+    larger = (score[None, :, :] > score[:, None, :]).sum(1)  # cables with a larger score
+    free = ((z > ch.lo) | (larger < 2)) & ~above
     v = np.where(free, 0.0 if ch.r is None else ch.r, np.where(above, ch.hi, ch.lo))
     v = np.where(np.isfinite(v), v, 0.0)
     h00, h01, h11 = ch.hessian(free)
@@ -728,7 +742,7 @@ def _norm2_chunk(ch: _Norm2Chunk, lam_init, max_iter, tol):
     T = np.full((n, m), np.nan)
     LAM = np.full((2, m), np.nan)
     IT = np.zeros(m, dtype=np.int64)
-    a00, a01, a11 = ch.hessian(True)
+    a00, a01, a11 = ch.A00, ch.A01, ch.A11
     rank2 = _rank2(ch.S0, ch.S1, a00 * a11 - a01 * a01, a00 + a11)
     rtol_feas = tol  # the same band as the certificate: feasible within tol * scale
     lam0, lam1 = _start(ch, a00, a01, a11)

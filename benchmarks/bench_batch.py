@@ -1,0 +1,374 @@
+"""Benchmark of the exact batch kernels (issue 4) against the alternatives a user has.
+
+On ``--n-poses`` random poses inside the paper's square robot (uniform, with a margin) with
+random unit forces and ``t_min = 0.1 N``, ``t_max = 10 N``, it times in one run:
+
+* the batch kernels of :mod:`cddr_opt.allocation.batch` (``min_norm2``, ``min_norm1``,
+  ``min_inf``, ``feasible``), the paper's cable-pair method and the pseudoinverse, on the
+  structure matrices computed once (and, separately, the geometry and whole ``allocate`` calls);
+* on subsets, per-pose solvers of the same QP (``min |t|^2``) and LP (``min sum t``): DAQP
+  through its own API (``daqp.solve`` and a reused ``daqp.Model``), ``qpsolvers.solve_qp(...,
+  solver="daqp")``, proxsuite's ``BatchQP`` solved by ``solve_in_parallel`` on both cores, and a
+  cvxpy parametrized problem (DPP) solved by Clarabel in a loop;
+* the largest deviation of the kernels from Clarabel at tight tolerance, the peak memory of a
+  full-size call (tracemalloc) and the latency of single-pose ``allocate`` calls.
+
+Run ``python benchmarks/bench_batch.py [--n-poses 1000000] [--quick]``; it prints Markdown
+tables (copied into ``benchmarks/README.md``). Timings are the best of ``--repeats`` runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import platform
+import resource
+import time
+import tracemalloc
+import warnings
+
+import numpy as np
+
+from cddr_opt import CableRobot, allocate
+from cddr_opt.allocation import batch
+from cddr_opt.allocation.core import build_problem
+from cddr_opt.allocation.paper import pair_tensions
+from cddr_opt.allocation.pinv import pinv_tensions
+
+T_MIN, T_MAX = 0.1, 10.0
+
+
+def square_workload(n_poses: int, seed: int, margin: float = 0.01):
+    """Poses uniform inside the paper's square (``margin`` [m] from its sides), unit forces."""
+    robot = CableRobot.paper_square()
+    rng = np.random.default_rng(seed)
+    half = float(np.max(robot.anchors[:, 0])) - margin
+    x = rng.uniform(-half, half, (n_poses, 2))
+    ang = rng.uniform(0.0, 2.0 * np.pi, n_poses)
+    force = np.column_stack([np.cos(ang), np.sin(ang)])
+    return robot, x, force
+
+
+def best_of(fn, repeats: int) -> tuple[float, object]:
+    """Best wall time [s] of ``repeats`` calls, and the last result."""
+    best, out = np.inf, None
+    for _ in range(repeats):
+        gc.collect()
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def peak_memory(fn) -> float:
+    """Peak memory [MB] traced while ``fn`` runs, above what was allocated before."""
+    gc.collect()
+    tracemalloc.start()
+    tracemalloc.reset_peak()
+    base = tracemalloc.get_traced_memory()[0]
+    fn()
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return (peak - base) / 1e6
+
+
+# ---------------------------------------------------------------------------- baselines
+def daqp_loop(S, F, lp: bool = False, model: bool = False):
+    """Per-pose DAQP through its own API; returns tensions (NaN where it fails)."""
+    import daqp
+
+    N, _, n = S.shape
+    H = None if lp else np.eye(n)
+    c = np.ones(n) if lp else np.zeros(n)
+    sense = np.array([0] * n + [5, 5], dtype=np.int32)  # bounds, then 2 equalities
+    lo, hi = np.full(n, T_MIN), np.full(n, T_MAX)
+    T = np.full((N, n), np.nan)
+    if model:
+        m = daqp.Model()
+        m.setup(H, c, S[0], np.concatenate([hi, F[0]]), np.concatenate([lo, F[0]]), sense)
+        for i in range(N):
+            m.update(A=S[i], bupper=np.concatenate([hi, F[i]]),
+                     blower=np.concatenate([lo, F[i]]))
+            x, _, flag, _ = m.solve()
+            if flag == 1:
+                T[i] = x
+        return T
+    for i in range(N):
+        x, _, flag, _ = daqp.solve(H, c, S[i], np.concatenate([hi, F[i]]),
+                                   np.concatenate([lo, F[i]]), sense)
+        if flag == 1:
+            T[i] = x
+    return T
+
+
+def qpsolvers_daqp_loop(S, F):
+    import qpsolvers
+
+    N, _, n = S.shape
+    H, q, lo, hi = np.eye(n), np.zeros(n), np.full(n, T_MIN), np.full(n, T_MAX)
+    T = np.full((N, n), np.nan)
+    for i in range(N):
+        x = qpsolvers.solve_qp(H, q, A=S[i], b=F[i], lb=lo, ub=hi, solver="daqp")
+        if x is not None:
+            T[i] = x
+    return T
+
+
+def proxsuite_batch(S, F):
+    """proxsuite dense ``BatchQP`` with tight tolerances, solved on both cores.
+
+    Returns ``(setup_time, solve_time, T)``: building the batch is a Python loop over poses,
+    ``solve_in_parallel`` is the C++ part; the solve time alone is its best case.
+    """
+    from proxsuite import proxqp
+
+    N, _, n = S.shape
+    H, g, C = np.eye(n), np.zeros(n), np.eye(n)
+    lo, hi = np.full(n, T_MIN), np.full(n, T_MAX)
+    t0 = time.perf_counter()
+    qps = proxqp.dense.BatchQP()
+    for i in range(N):
+        qp = qps.init_qp_in_place(n, 2, n)
+        qp.settings.eps_abs = 1e-9
+        qp.settings.eps_rel = 0.0
+        qp.settings.max_iter = 1000  # infeasible poses otherwise run for seconds
+        qp.init(H, g, S[i], F[i], C, lo, hi)
+    setup = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    proxqp.dense.solve_in_parallel(qps, num_threads=2)
+    solve = time.perf_counter() - t0
+    T = np.array([qps.get(i).results.x for i in range(N)])
+    solved = np.array([qps.get(i).results.info.status == proxqp.PROXQP_SOLVED for i in range(N)])
+    T[~solved] = np.nan
+    return setup, solve, T
+
+
+def cvxpy_loop(S, F, lp: bool = False):
+    """A cvxpy parametrized problem (DPP) solved by Clarabel pose by pose; the one-off
+    compilation (a first solve) is done before the timed loop. Returns ``(seconds, T)``."""
+    import cvxpy as cp
+
+    N, _, n = S.shape
+    Sp, fp, t = cp.Parameter((2, n)), cp.Parameter(2), cp.Variable(n)
+    obj = cp.sum(t) if lp else cp.sum_squares(t)
+    prob = cp.Problem(cp.Minimize(obj), [Sp @ t == fp, t >= T_MIN, t <= T_MAX])
+    Sp.value, fp.value = S[0], F[0]
+    prob.solve(solver=cp.CLARABEL)
+    t0 = time.perf_counter()
+    T = np.full((N, n), np.nan)
+    for i in range(N):
+        Sp.value, fp.value = S[i], F[i]
+        prob.solve(solver=cp.CLARABEL)
+        if prob.status == "optimal":
+            T[i] = t.value
+    return time.perf_counter() - t0, T
+
+
+def clarabel_reference(S, F, lp: bool = False):
+    """Clarabel (its own API) at tight tolerance, pose by pose: the accuracy reference."""
+    import clarabel
+    import scipy.sparse as sp
+
+    N, _, n = S.shape
+    P = sp.csc_matrix((n, n)) if lp else sp.csc_matrix(2.0 * np.eye(n))
+    q = np.ones(n) if lp else np.zeros(n)
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = settings.tol_gap_rel = 1e-13
+    settings.tol_feas = 1e-13
+    settings.tol_ktratio = 1e-10
+    settings.max_iter = 400
+    cones = [clarabel.ZeroConeT(2), clarabel.NonnegativeConeT(2 * n)]
+    G = np.vstack([-np.eye(n), np.eye(n)])
+    h = np.concatenate([np.full(n, -T_MIN), np.full(n, T_MAX)])
+    T = np.full((N, n), np.nan)
+    for i in range(N):
+        A = sp.csc_matrix(np.vstack([S[i], G]))
+        solver = clarabel.DefaultSolver(P, q, A, np.concatenate([F[i], h]), cones, settings)
+        sol = solver.solve()
+        if str(sol.status) in ("Solved", "AlmostSolved"):
+            T[i] = np.asarray(sol.x)
+    return T
+
+
+# ---------------------------------------------------------------------------- report
+def table(rows: list[list[str]], head: list[str]) -> str:
+    out = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    out += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def rate(n: int, seconds: float) -> str:
+    r = n / seconds
+    return f"{r / 1e6:.2f} M" if r >= 1e6 else (f"{r / 1e3:.1f} k" if r >= 1e3 else f"{r:.0f}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n-poses", type=int, default=1_000_000)
+    ap.add_argument("--quick", action="store_true",
+                    help="100k poses and 10x smaller baseline subsets (a smoke run)")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+    N = 100_000 if args.quick else args.n_poses
+    k = 10 if args.quick else 1
+    n_daqp, n_qps, n_prox, n_cvx, n_ref = (20_000 // k, 5_000 // k, 20_000 // k, 300 // k,
+                                           10_000 // k)
+    warnings.filterwarnings("ignore")
+    robot, x, force = square_workload(N, args.seed)
+    print(f"# bench_batch: {N:,} poses, square robot, unit forces, t in [{T_MIN}, {T_MAX}] N")
+    print(f"# {platform.processor() or platform.machine()}, python {platform.python_version()},"
+          f" numpy {np.__version__}")
+
+    t_geo, problem = best_of(lambda: build_problem(robot.anchors, x, force, T_MIN, T_MAX), 1)
+    S, F = problem.S, problem.force
+    kernels = {
+        "min_norm2 (qp)": lambda: batch.min_norm2(S, F, T_MIN, T_MAX),
+        "min_norm1 (lp)": lambda: batch.min_norm1(S, F, T_MIN, T_MAX),
+        "min_inf (linf)": lambda: batch.min_inf(S, F, T_MIN, T_MAX),
+        "feasible": lambda: batch.feasible(S, F, T_MIN, T_MAX),
+        "paper pair_tensions": lambda: pair_tensions(problem),
+        "pinv_tensions": lambda: pinv_tensions(S, F),
+    }
+    times, results = {}, {}
+    for name, fn in kernels.items():
+        times[name], results[name] = best_of(fn, args.repeats)
+    sol2, sol1 = results["min_norm2 (qp)"], results["min_norm1 (lp)"]
+    feas = sol2.status == 0
+
+    # ------------------------------------------------------------ baselines on subsets
+    sub = slice(0, n_daqp)
+    base = {}
+    # warm-ups (imports, first-call set-up, cvxpy's one-off DPP compilation) are not timed
+    daqp_loop(S[:2], F[:2])
+    qpsolvers_daqp_loop(S[:2], F[:2])
+    t0 = time.perf_counter()
+    T_daqp = daqp_loop(S[sub], F[sub])
+    base["DAQP direct (daqp.solve), QP"] = (n_daqp, time.perf_counter() - t0, T_daqp)
+    t0 = time.perf_counter()
+    T_daqpm = daqp_loop(S[sub], F[sub], model=True)
+    base["DAQP direct (daqp.Model reused), QP"] = (n_daqp, time.perf_counter() - t0, T_daqpm)
+    t0 = time.perf_counter()
+    T_daqp_lp = daqp_loop(S[sub], F[sub], lp=True)
+    base["DAQP direct (daqp.solve), LP"] = (n_daqp, time.perf_counter() - t0, T_daqp_lp)
+    t0 = time.perf_counter()
+    T_qps = qpsolvers_daqp_loop(S[:n_qps], F[:n_qps])
+    base["qpsolvers.solve_qp(solver='daqp'), QP"] = (n_qps, time.perf_counter() - t0, T_qps)
+    setup, solve, T_prox = proxsuite_batch(S[:n_prox], F[:n_prox])
+    base["proxsuite BatchQP, solve_in_parallel (2 threads), QP"] = (n_prox, solve, T_prox)
+    fidx = np.flatnonzero(feas[:n_prox])
+    _, solve_f, _ = proxsuite_batch(S[fidx], F[fidx])
+    base["proxsuite BatchQP, feasible poses only, QP"] = (fidx.size, solve_f, None)
+    base["proxsuite BatchQP setup (Python loop), QP"] = (n_prox, setup, None)
+    t_cvx, T_cvx = cvxpy_loop(S[:n_cvx], F[:n_cvx])
+    base["cvxpy DPP + Clarabel loop, QP"] = (n_cvx, t_cvx, T_cvx)
+    t_cvx_lp, T_cvx_lp = cvxpy_loop(S[:n_cvx], F[:n_cvx], lp=True)
+    base["cvxpy DPP + Clarabel loop, LP"] = (n_cvx, t_cvx_lp, T_cvx_lp)
+
+    per_pose = {name: t / n for name, (n, t, _) in base.items()}
+    ref_daqp = min(per_pose["DAQP direct (daqp.solve), QP"],
+                   per_pose["DAQP direct (daqp.Model reused), QP"])
+    ref_prox = min(per_pose["proxsuite BatchQP, solve_in_parallel (2 threads), QP"],
+                   per_pose["proxsuite BatchQP, feasible poses only, QP"])
+    ref_cvx = per_pose["cvxpy DPP + Clarabel loop, QP"]
+
+    rows = []
+    for name, t in times.items():
+        pp = t / N
+        rows.append([name, f"{N:,}", f"{t:.3f}", rate(N, t), f"{ref_daqp / pp:.1f}x",
+                     f"{ref_prox / pp:.1f}x", f"{ref_cvx / pp:.0f}x"])
+    rows.append(["geometry: build_problem (lengths, S)", f"{N:,}", f"{t_geo:.3f}",
+                 rate(N, t_geo), "", "", ""])
+    for method in ("qp", "lp", "paper", "pinv"):
+        t_all, _ = best_of(lambda m=method: allocate(robot, x, force, m, T_MIN, T_MAX), 1)
+        rows.append([f"allocate(method={method!r}) end to end", f"{N:,}", f"{t_all:.3f}",
+                     rate(N, t_all), "", "", ""])
+    print("\n## Batch kernels (one call on the whole batch, best of "
+          f"{args.repeats}; ratios = baseline time per pose / kernel time per pose)\n")
+    print(table(rows, ["method", "poses", "time [s]", "poses/s", "vs DAQP direct",
+                       "vs proxsuite BatchQP", "vs cvxpy loop"]))
+
+    rows = [[name, f"{n:,}", f"{t:.3f}", f"{t / n * 1e6:.1f}", rate(n, t)]
+            for name, (n, t, _) in base.items()]
+    print("\n## Alternatives (per-pose solvers on a subset)\n")
+    print(table(rows, ["baseline", "poses", "time [s]", "us/pose", "poses/s"]))
+
+    # ------------------------------------------------------------ accuracy
+    Tq = clarabel_reference(S[:n_ref], F[:n_ref])
+    Tl = clarabel_reference(S[:n_ref], F[:n_ref], lp=True)
+    both = np.all(np.isfinite(Tq), axis=1) & sol2.optimal[:n_ref]
+    dev2 = np.max(np.abs(sol2.tensions[:n_ref][both] - Tq[both]))
+    agree = np.mean(np.isfinite(Tq[:, 0]) == sol2.optimal[:n_ref])
+    bl = np.all(np.isfinite(Tl), axis=1) & sol1.optimal[:n_ref]
+    dev1_obj = np.max(np.abs(sol1.objective[:n_ref][bl] - Tl[bl].sum(1)))
+    dev1_t = np.max(np.abs(sol1.tensions[:n_ref][bl] - Tl[bl]))
+    cert = batch.kkt_residual_norm2(S, F, T_MIN, T_MAX, sol2.tensions, sol2.dual)
+    lpc = batch.lp_certificate(S, F, T_MIN, T_MAX, sol1.tensions, sol1.dual)
+    dev_d = np.nanmax(np.abs(T_daqp - sol2.tensions[sub]))
+    dev_p = np.nanmax(np.abs(T_prox - sol2.tensions[:n_prox]))
+    dev_c = np.nanmax(np.abs(T_cvx - sol2.tensions[:n_cvx]))
+    rows = [
+        ["min_norm2 vs Clarabel (tol 1e-13): max abs(dt) [N]", f"{n_ref:,}", f"{dev2:.2e}"],
+        ["min_norm2 status agrees with Clarabel (solved / infeasible)", f"{n_ref:,}",
+         f"{agree:.4f}"],
+        ["min_norm1 vs Clarabel LP: max abs(d objective) [N]", f"{n_ref:,}", f"{dev1_obj:.2e}"],
+        ["min_norm1 vs Clarabel LP: max abs(dt) [N]", f"{n_ref:,}", f"{dev1_t:.2e}"],
+        ["min_norm2 certificate: max primal residual abs(S t - f) [N]", f"{N:,}",
+         f"{np.nanmax(cert['primal']):.2e}"],
+        ["min_norm2 certificate: max stationarity residual [N]", f"{N:,}",
+         f"{np.nanmax(cert['stationarity']):.2e}"],
+        ["min_norm1 certificate: max duality gap [N]", f"{N:,}", f"{np.nanmax(lpc['gap']):.2e}"],
+        ["DAQP direct vs min_norm2: max abs(dt) [N]", f"{n_daqp:,}", f"{dev_d:.2e}"],
+        ["proxsuite BatchQP vs min_norm2: max abs(dt) [N]", f"{n_prox:,}", f"{dev_p:.2e}"],
+        ["cvxpy + Clarabel vs min_norm2: max abs(dt) [N]", f"{n_cvx:,}", f"{dev_c:.2e}"],
+        ["infeasible poses (exact test)", f"{N:,}", f"{int((~feas).sum()):,}"],
+        ["min_norm2 Newton steps: mean / max", f"{N:,}",
+         f"{sol2.iterations.mean():.2f} / {sol2.iterations.max()}"],
+    ]
+    print("\n## Accuracy\n")
+    print(table(rows, ["check", "poses", "value"]))
+
+    # ------------------------------------------------------------ memory and latency
+    mem2 = peak_memory(lambda: batch.min_norm2(S, F, T_MIN, T_MAX))
+    mem1 = peak_memory(lambda: batch.min_norm1(S, F, T_MIN, T_MAX))
+    maxrss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    x1, f1 = x[0].copy(), force[0].copy()
+    p1 = build_problem(robot.anchors, x1, f1, T_MIN, T_MAX)
+
+    def latency(fn, reps=3000):
+        for _ in range(200):
+            fn()
+        best = np.inf
+        for _ in range(5):
+            t0 = time.perf_counter()
+            for _ in range(reps):
+                fn()
+            best = min(best, (time.perf_counter() - t0) / reps)
+        return best * 1e6
+
+    rows = [
+        ["peak memory of min_norm2 on the batch (tracemalloc) [MB]", f"{N:,}", f"{mem2:.0f}"],
+        ["peak memory of min_norm1 on the batch (tracemalloc) [MB]", f"{N:,}", f"{mem1:.0f}"],
+        ["process max RSS (inputs, geometry, all results) [MB]", "", f"{maxrss:.0f}"],
+        ["allocate(robot, x, f, method='qp'), one pose [us]", "1",
+         f"{latency(lambda: allocate(robot, x1, f1, 'qp', T_MIN, T_MAX)):.1f}"],
+        ["allocate(robot, x, f, method='lp'), one pose [us]", "1",
+         f"{latency(lambda: allocate(robot, x1, f1, 'lp', T_MIN, T_MAX)):.1f}"],
+        ["allocate(robot, x, f, method='pinv'), one pose [us]", "1",
+         f"{latency(lambda: allocate(robot, x1, f1, 'pinv', T_MIN, T_MAX)):.1f}"],
+        ["  of which build_problem [us]", "1",
+         f"{latency(lambda: build_problem(robot.anchors, x1, f1, T_MIN, T_MAX)):.1f}"],
+        ["  of which min_norm2 kernel [us]", "1",
+         f"{latency(lambda: batch.min_norm2(p1.S, p1.force, p1.t_min, p1.t_max)):.1f}"],
+        ["  of which min_norm1 kernel [us]", "1",
+         f"{latency(lambda: batch.min_norm1(p1.S, p1.force, p1.t_min, p1.t_max)):.1f}"],
+        ["DAQP direct, one pose (daqp.solve) [us]", "1",
+         f"{per_pose['DAQP direct (daqp.solve), QP'] * 1e6:.1f}"],
+    ]
+    print("\n## Memory and single-pose latency\n")
+    print(table(rows, ["measure", "poses", "value"]))
+
+
+if __name__ == "__main__":
+    main()
