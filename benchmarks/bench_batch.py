@@ -26,6 +26,7 @@ import resource
 import time
 import tracemalloc
 import warnings
+from functools import partial
 
 import numpy as np
 
@@ -191,6 +192,42 @@ def clarabel_reference(S, F, lp: bool = False):
     return T
 
 
+def trajectory_rows(repeats: int) -> list[list[str]]:
+    """Batch vs sequential (cold / warm-started) min 2-norm along the paper's circle and a
+    random walk in the square: time per pose and Newton steps."""
+    robot = CableRobot.paper_square()
+    phi = np.deg2rad(np.arange(0.0, 360.0, 1.0))
+    circle = 0.2165 * np.column_stack([np.cos(phi), np.sin(phi)])
+    rng = np.random.default_rng(1)
+    walk = np.clip(np.cumsum(rng.normal(scale=0.002, size=(2000, 2)), axis=0), -0.3, 0.3)
+    rows = []
+    for name, path in (("circle 1 deg", circle), ("random walk", walk)):
+        for force in ((0.0, 1.0), (0.707, 0.707)):
+            pb = build_problem(robot.anchors, path, force, T_MIN, T_MAX)
+            cells = [f"{name}, f = {force}", f"{pb.n_poses}"]
+            for fn in (partial(_batch_steps, pb), partial(_sequential_steps, pb, False),
+                       partial(_sequential_steps, pb, True)):
+                t, its = best_of(fn, repeats)
+                cells += [f"{t / pb.n_poses * 1e6:.1f}", f"{its.mean():.3f}"]
+            rows.append(cells)
+    return rows
+
+
+def _batch_steps(pb) -> np.ndarray:
+    return batch.min_norm2(pb.S, pb.force, T_MIN, T_MAX).iterations
+
+
+def _sequential_steps(pb, warm: bool) -> np.ndarray:
+    """Pose by pose, as a control loop would; ``warm``: start from the previous pose's dual."""
+    lam, its = None, np.empty(pb.n_poses, dtype=np.int64)
+    for k in range(pb.n_poses):
+        s = batch.min_norm2(pb.S[k:k + 1], pb.force[k:k + 1], T_MIN, T_MAX, lam0=lam)
+        its[k] = s.iterations[0]
+        if warm and s.status[0] == 0:
+            lam = s.dual[0:1].copy()
+    return its
+
+
 # ---------------------------------------------------------------------------- report
 def table(rows: list[list[str]], head: list[str]) -> str:
     out = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
@@ -332,6 +369,7 @@ def main(argv: list[str] | None = None) -> None:
     # ------------------------------------------------------------ memory and latency
     mem2 = peak_memory(lambda: batch.min_norm2(S, F, T_MIN, T_MAX))
     mem1 = peak_memory(lambda: batch.min_norm1(S, F, T_MIN, T_MAX))
+    mem_alloc = peak_memory(lambda: allocate(robot, x, force, "qp", T_MIN, T_MAX))
     maxrss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     x1, f1 = x[0].copy(), force[0].copy()
     p1 = build_problem(robot.anchors, x1, f1, T_MIN, T_MAX)
@@ -350,7 +388,10 @@ def main(argv: list[str] | None = None) -> None:
     rows = [
         ["peak memory of min_norm2 on the batch (tracemalloc) [MB]", f"{N:,}", f"{mem2:.0f}"],
         ["peak memory of min_norm1 on the batch (tracemalloc) [MB]", f"{N:,}", f"{mem1:.0f}"],
-        ["process max RSS (inputs, geometry, all results) [MB]", "", f"{maxrss:.0f}"],
+        ["peak memory of allocate(robot, x, f, 'qp') on the batch: geometry, kernel, checks, "
+         "Allocation [MB]", f"{N:,}", f"{mem_alloc:.0f}"],
+        ["process max RSS of this whole benchmark (everything it keeps) [MB]", "",
+         f"{maxrss:.0f}"],
         ["allocate(robot, x, f, method='qp'), one pose [us]", "1",
          f"{latency(lambda: allocate(robot, x1, f1, 'qp', T_MIN, T_MAX)):.1f}"],
         ["allocate(robot, x, f, method='lp'), one pose [us]", "1",
@@ -368,6 +409,12 @@ def main(argv: list[str] | None = None) -> None:
     ]
     print("\n## Memory and single-pose latency\n")
     print(table(rows, ["measure", "poses", "value"]))
+
+    print(f"\n## Trajectories: min 2-norm, t in [{T_MIN}, {T_MAX}] N (us/pose, mean Newton "
+          "steps per pose)\n")
+    print(table(trajectory_rows(args.repeats),
+                ["path", "poses", "batch us", "batch steps", "sequential cold us", "cold steps",
+                 "sequential warm us", "warm steps"]))
 
 
 if __name__ == "__main__":

@@ -727,12 +727,30 @@ def _start(ch: _Norm2Chunk, a00, a01, a11):
     score = np.where(above, -np.inf, z)
     larger = (score[None, :, :] > score[:, None, :]).sum(1)  # cables with a larger score
     free = ((z > ch.lo) | (larger < 2)) & ~above
+    return _active_set_solve(ch, free, above, lam0, lam1)
+
+
+def _active_set_solve(ch: _Norm2Chunk, free, above, lam0, lam1):
+    """Multipliers of the active set ``free`` (others at ``t_max`` where ``above``, else at
+    ``t_min``): the 2x2 system ``H_F lambda = f - S_fixed t_fixed - S_F r_F``; ``lam0, lam1``
+    are kept where ``H_F`` is (nearly) singular."""
     v = np.where(free, 0.0 if ch.r is None else ch.r, np.where(above, ch.hi, ch.lo))
     v = np.where(np.isfinite(v), v, 0.0)
     h00, h01, h11 = ch.hessian(free)
     c0, c1 = _solve2(h00, h01, h11, ch.f0 - (ch.S0 * v).sum(0), ch.f1 - (ch.S1 * v).sum(0))
-    good = (h00 * h11 - h01 * h01 > 1e-10 * (a00 + a11) ** 2) & np.isfinite(c0) & np.isfinite(c1)
+    atr = ch.A00 + ch.A11
+    good = (h00 * h11 - h01 * h01 > 1e-10 * atr * atr) & np.isfinite(c0) & np.isfinite(c1)
     return np.where(good, c0, lam0), np.where(good, c1, lam1)
+
+
+def _warm_start(ch: _Norm2Chunk, lam0, lam1):
+    """A warm start from given multipliers (e.g. the previous pose's on a path): the active set
+    they induce at this pose, solved exactly. Where the active set has not changed this is the
+    optimum at once (a plain start from ``lambda`` would need a Newton step, since ``S`` and
+    ``f`` moved); where it has, the caller falls back to the default start."""
+    z = ch.z(lam0, lam1)
+    above = z >= ch.hi
+    return _active_set_solve(ch, (z > ch.lo) & ~above, above, lam0, lam1)
 
 
 def _norm2_chunk(ch: _Norm2Chunk, lam_init, max_iter, tol):
@@ -747,10 +765,13 @@ def _norm2_chunk(ch: _Norm2Chunk, lam_init, max_iter, tol):
     rtol_feas = tol  # the same band as the certificate: feasible within tol * scale
     lam0, lam1 = _start(ch, a00, a01, a11)
     if lam_init is not None:
+        # the warm start is kept where it is already certified, else the default start is used
         w0, w1 = np.asarray(lam_init[0], dtype=float), np.asarray(lam_init[1], dtype=float)
         given = np.isfinite(w0) & np.isfinite(w1)
-        lam0 = np.where(given, w0, lam0)
-        lam1 = np.where(given, w1, lam1)
+        w0, w1 = _warm_start(ch, np.where(given, w0, 0.0), np.where(given, w1, 0.0))
+        use = given & ch.evaluate(w0, w1, tol)[4]
+        lam0 = np.where(use, w0, lam0)
+        lam1 = np.where(use, w1, lam1)
     work = np.flatnonzero(rank2)
     if work.size < m:
         # rank-deficient S (all cables parallel): decide feasibility, else report failure
@@ -820,8 +841,9 @@ def min_norm2(
     max_iter : Newton steps before the exact enumeration fallback takes over.
     chunk : poses per chunk.
     lam0 : optional ``(N, 2)`` initial multipliers (warm start, e.g. the previous pose's dual
-        along a trajectory); NaN rows use the default start, the multipliers of the problem
-        without bounds (``S^+ f`` for ``r = 0``, ``w = 1``).
+        along a trajectory): the method starts from the active set they induce, solved exactly
+        (the optimum at once where the active set is unchanged). NaN rows use the default start
+        (:func:`_start`).
     tol : relative residual tolerance of the certificate (see :data:`DEFAULT_TOL`).
 
     Returns
@@ -1541,11 +1563,11 @@ def _solve2_scalar(h00, h01, h11, b0, b1):
 def _norm2_scalar(s0, s1, f0, f1, lo, hi, r, w2i, tol, start=None):
     """The min 2-norm Newton method of :func:`_newton_norm2` for one pose, in Python floats.
 
-    Same start (:func:`_start`), direction (:func:`_newton_direction`), Armijo test, exact line
-    search and polishing step; no enumeration and no feasibility test: a pose it does not
-    certify within ``_SCALAR_MAX_ITER`` steps returns None and goes to the vectorised kernel.
-    ``start``: optional initial multipliers (a warm start). ``r`` and ``w2i`` may be None (zero
-    reference, unit weights). Returns ``(t, lam0, lam1, iterations)``.
+    Same starts (:func:`_start`, :func:`_warm_start`), direction (:func:`_newton_direction`),
+    Armijo test, exact line search and polishing step; no enumeration and no feasibility test:
+    a pose it does not certify within ``_SCALAR_MAX_ITER`` steps returns None and goes to the
+    vectorised kernel. ``start``: optional multipliers for a warm start. ``r`` and ``w2i`` may be
+    None (zero reference, unit weights). Returns ``(t, lam0, lam1, iterations)``.
     """
     n = len(s0)
     plain = r is None and w2i is None
@@ -1565,42 +1587,24 @@ def _norm2_scalar(s0, s1, f0, f1, lo, hi, r, w2i, tol, start=None):
     if not a00 * a11 - a01 * a01 > 1e-8 * atr * atr:
         return None  # nearly parallel columns: the vectorised kernel decides
     sing_tol = 1e-10 * atr * atr
-    if start is None:
+
+    def active_set_solve(free, v):
+        """Multipliers of an active set: ``free[i]``, else cable ``i`` fixed at ``v[i]``."""
+        h00 = h01 = h11 = 0.0
         b0, b1 = f0, f1
-        if not plain:
-            b0 -= sum(a * ri for a, ri in zip(s0, r, strict=True))
-            b1 -= sum(b * ri for b, ri in zip(s1, r, strict=True))
-        lam = _solve2_scalar(a00, a01, a11, b0, b1)
-        if lam is None:
-            return None
-        l0, l1 = lam
-        if n >= 3:  # the active-set guess of _start: in-bounds cables plus the two largest
-            z = [ri + (l0 * a + l1 * b) * w for a, b, _, _, ri, w, *_ in rows]
-            k1 = k2 = -1
-            for i in range(n):
-                if z[i] < rows[i][3] and (k1 < 0 or z[i] > z[k1]):
-                    k1, k2 = i, k1
-                elif z[i] < rows[i][3] and (k2 < 0 or z[i] > z[k2]):
-                    k2 = i
-            h00 = h01 = h11 = 0.0
-            b0, b1 = f0, f1
-            for i, (a, b, lw, up, ri, _, q00, q01, q11, _) in enumerate(rows):
-                if i == k1 or i == k2 or lw < z[i] < up:
-                    h00 += q00
-                    h01 += q01
-                    h11 += q11
-                    b0 -= a * ri
-                    b1 -= b * ri
-                else:
-                    v = up if z[i] >= up else lw
-                    b0 -= a * v
-                    b1 -= b * v
-            if h00 * h11 - h01 * h01 > sing_tol and math.isfinite(b0 + b1):
-                got = _solve2_scalar(h00, h01, h11, b0, b1)
-                if got is not None:
-                    l0, l1 = got
-    else:
-        l0, l1 = start
+        for (a, b, _, _, ri, _, q00, q01, q11, _), fr, vi in zip(rows, free, v, strict=True):
+            if fr:
+                h00 += q00
+                h01 += q01
+                h11 += q11
+                b0 -= a * ri
+                b1 -= b * ri
+            else:
+                b0 -= a * vi
+                b1 -= b * vi
+        if h00 * h11 - h01 * h01 > sing_tol and math.isfinite(b0 + b1):
+            return _solve2_scalar(h00, h01, h11, b0, b1)
+        return None
 
     def evaluate(l0, l1):
         """z, t, residual g, its size, scale, q and the free-set matrix, in one pass."""
@@ -1643,52 +1647,86 @@ def _norm2_scalar(s0, s1, f0, f1, lo, hi, r, w2i, tol, start=None):
                 h00, h01, h11 = h00 + curv * v0 * v0, h01 + curv * v0 * v1, h11 + curv * v1 * v1
         return _solve2_scalar(h00, h01, h11, g0, g1)
 
-    z, t, g0, g1, res, scale, q, h00, h01, h11 = evaluate(l0, l1)
-    for it in range(_SCALAR_MAX_ITER + 1):
-        if res <= tol * scale:
-            if res > 1e-3 * tol * scale:  # polishing step
-                d = direction(g0, g1, h00, h01, h11)
-                if d is not None:
-                    out = evaluate(l0 + d[0], l1 + d[1])
-                    if out[4] < res:
-                        l0, l1, t = l0 + d[0], l1 + d[1], out[1]
-            return t, l0, l1, it
-        if it == _SCALAR_MAX_ITER:
-            return None
-        d = direction(g0, g1, h00, h01, h11)
-        if d is None or not math.isfinite(d[0] + d[1]):
-            return None
-        slope = g0 * d[0] + g1 * d[1]
-        n0, n1 = l0 + d[0], l1 + d[1]
-        out = evaluate(n0, n1)
-        if out[6] < q + 1e-4 * slope and out[4] > tol * out[5]:
-            # exact line search: phi'(alpha) = d.f - sum_i sig_i clip(z_i + alpha c_i)
-            sig = [a * d[0] + b * d[1] for a, b, *_ in rows]
-            c = [sg * row[5] for sg, row in zip(sig, rows, strict=True)]
-            dfd = d[0] * f0 + d[1] * f1
-            br = sorted({x for ci, zi, (_, _, lw, up, *_) in zip(c, z, rows, strict=True)
-                         if ci != 0.0 for x in ((lw - zi) / ci, (up - zi) / ci)
-                         if 0.0 < x < math.inf})
-            a_prev, dp_prev, alpha = 0.0, slope, None
-            for x in br:
-                dp = dfd
-                for sg, ci, zi, (_, _, lw, up, *_) in zip(sig, c, z, rows, strict=True):
-                    dp -= sg * min(max(zi + x * ci, lw), up)
-                if dp <= 0.0:
-                    alpha = a_prev + dp_prev * (x - a_prev) / (dp_prev - dp)
-                    break
-                a_prev, dp_prev = x, dp
-            if alpha is None:
-                s_inf = sum(sg * ci for sg, ci, row in zip(sig, c, rows, strict=True)
-                            if ci > 0.0 and row[3] == math.inf)
-                if not s_inf > 0.0:
-                    return None  # q grows without bound: infeasible, the vectorised test says
-                alpha = a_prev + dp_prev / s_inf
-            n0, n1 = l0 + alpha * d[0], l1 + alpha * d[1]
+    def newton(l0, l1, max_iter):
+        z, t, g0, g1, res, scale, q, h00, h01, h11 = evaluate(l0, l1)
+        for it in range(max_iter + 1):
+            if res <= tol * scale:
+                if res > 1e-3 * tol * scale:  # polishing step
+                    d = direction(g0, g1, h00, h01, h11)
+                    if d is not None:
+                        out = evaluate(l0 + d[0], l1 + d[1])
+                        if out[4] < res:
+                            l0, l1, t = l0 + d[0], l1 + d[1], out[1]
+                return t, l0, l1, it
+            if it == max_iter:
+                return None
+            d = direction(g0, g1, h00, h01, h11)
+            if d is None or not math.isfinite(d[0] + d[1]):
+                return None
+            slope = g0 * d[0] + g1 * d[1]
+            n0, n1 = l0 + d[0], l1 + d[1]
             out = evaluate(n0, n1)
-        l0, l1 = n0, n1
-        z, t, g0, g1, res, scale, q, h00, h01, h11 = out
-    return None
+            if out[6] < q + 1e-4 * slope and out[4] > tol * out[5]:
+                # exact line search: phi'(alpha) = d.f - sum_i sig_i clip(z_i + alpha c_i)
+                sig = [a * d[0] + b * d[1] for a, b, *_ in rows]
+                c = [sg * row[5] for sg, row in zip(sig, rows, strict=True)]
+                dfd = d[0] * f0 + d[1] * f1
+                br = sorted({x for ci, zi, (_, _, lw, up, *_) in zip(c, z, rows, strict=True)
+                             if ci != 0.0 for x in ((lw - zi) / ci, (up - zi) / ci)
+                             if 0.0 < x < math.inf})
+                a_prev, dp_prev, alpha = 0.0, slope, None
+                for x in br:
+                    dp = dfd
+                    for sg, ci, zi, (_, _, lw, up, *_) in zip(sig, c, z, rows, strict=True):
+                        dp -= sg * min(max(zi + x * ci, lw), up)
+                    if dp <= 0.0:
+                        alpha = a_prev + dp_prev * (x - a_prev) / (dp_prev - dp)
+                        break
+                    a_prev, dp_prev = x, dp
+                if alpha is None:
+                    s_inf = sum(sg * ci for sg, ci, row in zip(sig, c, rows, strict=True)
+                                if ci > 0.0 and row[3] == math.inf)
+                    if not s_inf > 0.0:
+                        return None  # q grows for ever: infeasible (the vectorised test)
+                    alpha = a_prev + dp_prev / s_inf
+                n0, n1 = l0 + alpha * d[0], l1 + alpha * d[1]
+                out = evaluate(n0, n1)
+            l0, l1 = n0, n1
+            z, t, g0, g1, res, scale, q, h00, h01, h11 = out
+        return None
+
+    if start is not None:  # warm start: the active set the multipliers induce, kept if certified
+        z = [ri + (start[0] * a + start[1] * b) * w for a, b, _, _, ri, w, *_ in rows]
+        bnd = [(row[2], row[3]) for row in rows]
+        pairs = list(zip(z, bnd, strict=True))
+        got = active_set_solve([lw < zi < up for zi, (lw, up) in pairs],
+                               [up if zi >= up else lw for zi, (lw, up) in pairs])
+        if got is not None:
+            done = newton(got[0], got[1], 0)
+            if done is not None:
+                return done
+    b0, b1 = f0, f1
+    if not plain:
+        b0 -= sum(a * ri for a, ri in zip(s0, r, strict=True))
+        b1 -= sum(b * ri for b, ri in zip(s1, r, strict=True))
+    lam = _solve2_scalar(a00, a01, a11, b0, b1)
+    if lam is None:
+        return None
+    l0, l1 = lam
+    if n >= 3:  # the active-set guess of _start: in-bounds cables plus the two largest
+        z = [ri + (l0 * a + l1 * b) * w for a, b, _, _, ri, w, *_ in rows]
+        k1 = k2 = -1
+        for i in range(n):
+            if z[i] < rows[i][3] and (k1 < 0 or z[i] > z[k1]):
+                k1, k2 = i, k1
+            elif z[i] < rows[i][3] and (k2 < 0 or z[i] > z[k2]):
+                k2 = i
+        free = [i == k1 or i == k2 or rows[i][2] < z[i] < rows[i][3] for i in range(n)]
+        v = [rows[i][3] if z[i] >= rows[i][3] else rows[i][2] for i in range(n)]
+        got = active_set_solve(free, v)
+        if got is not None:
+            l0, l1 = got
+    return newton(l0, l1, _SCALAR_MAX_ITER)
 
 
 def _min_norm2_small(S, f, t_min, t_max, t_ref, weights, max_iter, chunk, tol, small, lam_rows):
