@@ -71,7 +71,7 @@ __all__ = [
 ]
 
 #: Poses per chunk: the working arrays of one chunk stay in the CPU cache.
-DEFAULT_CHUNK = 8192
+DEFAULT_CHUNK = 16384
 #: Relative tolerance of every certificate: residual ``|S t - f|_1 <= tol * scale`` with
 #: ``scale = |f|_1 + sum_i |s_i|_1 |t_i|`` [N], the bounds holding exactly. An answer is thus the
 #: exact optimum for a force within ``tol * scale`` of ``f`` (a backward error). Typical
@@ -552,11 +552,12 @@ def _newton_norm2(ch: _Norm2Chunk, lam0, lam1, max_iter, tol, rtol_feas, status,
             polish = conv & ~fine
             if polish.any():
                 _polish(cur, np.flatnonzero(polish), lam0, lam1, z, t, g0, g1, tol)
-            done = idx[conv]
+            ci = np.flatnonzero(conv)
+            done = idx[ci]
             status[done] = OPTIMAL
-            T[:, done] = t[:, conv]
-            LAM[0, done] = lam0[conv]
-            LAM[1, done] = lam1[conv]
+            T[:, done] = t[:, ci]
+            LAM[0, done] = lam0[ci]
+            LAM[1, done] = lam1[ci]
             IT[done] = it
             keep = ~conv
         else:
@@ -577,6 +578,7 @@ def _newton_norm2(ch: _Norm2Chunk, lam0, lam1, max_iter, tol, rtol_feas, status,
                         keep = ~conv if keep is None else keep
                         keep[bad_idx] = False
         if keep is not None:
+            keep = np.flatnonzero(keep)  # indices once: cheaper than a mask on every array
             idx = idx[keep]
             if idx.size == 0:
                 return idx, lam0[:0], lam1[:0]
