@@ -14,7 +14,9 @@ random unit forces and ``t_min = 0.1 N``, ``t_max = 10 N``, it times in one run:
   full-size call (tracemalloc) and the latency of single-pose ``allocate`` calls.
 
 Run ``python benchmarks/bench_batch.py [--n-poses 1000000] [--quick]``; it prints Markdown
-tables (copied into ``benchmarks/README.md``). Timings are the best of ``--repeats`` runs.
+tables (copied into ``benchmarks/README.md``). Timings of the kernels and of the cheap
+per-pose loops (DAQP, qpsolvers) are the best of ``--repeats`` runs; proxsuite and cvxpy run
+once.
 """
 
 from __future__ import annotations
@@ -280,18 +282,15 @@ def main(argv: list[str] | None = None) -> None:
     # warm-ups (imports, first-call set-up, cvxpy's one-off DPP compilation) are not timed
     daqp_loop(S[:2], F[:2])
     qpsolvers_daqp_loop(S[:2], F[:2])
-    t0 = time.perf_counter()
-    T_daqp = daqp_loop(S[sub], F[sub])
-    base["DAQP direct (daqp.solve), QP"] = (n_daqp, time.perf_counter() - t0, T_daqp)
-    t0 = time.perf_counter()
-    T_daqpm = daqp_loop(S[sub], F[sub], model=True)
-    base["DAQP direct (daqp.Model reused), QP"] = (n_daqp, time.perf_counter() - t0, T_daqpm)
-    t0 = time.perf_counter()
-    T_daqp_lp = daqp_loop(S[sub], F[sub], lp=True)
-    base["DAQP direct (daqp.solve), LP"] = (n_daqp, time.perf_counter() - t0, T_daqp_lp)
-    t0 = time.perf_counter()
-    T_qps = qpsolvers_daqp_loop(S[:n_qps], F[:n_qps])
-    base["qpsolvers.solve_qp(solver='daqp'), QP"] = (n_qps, time.perf_counter() - t0, T_qps)
+    # the cheap loops are timed best of --repeats too, like the kernels (their best case)
+    t, T_daqp = best_of(lambda: daqp_loop(S[sub], F[sub]), args.repeats)
+    base["DAQP direct (daqp.solve), QP"] = (n_daqp, t, T_daqp)
+    t, T_daqpm = best_of(lambda: daqp_loop(S[sub], F[sub], model=True), args.repeats)
+    base["DAQP direct (daqp.Model reused), QP"] = (n_daqp, t, T_daqpm)
+    t, T_daqp_lp = best_of(lambda: daqp_loop(S[sub], F[sub], lp=True), args.repeats)
+    base["DAQP direct (daqp.solve), LP"] = (n_daqp, t, T_daqp_lp)
+    t, T_qps = best_of(lambda: qpsolvers_daqp_loop(S[:n_qps], F[:n_qps]), args.repeats)
+    base["qpsolvers.solve_qp(solver='daqp'), QP"] = (n_qps, t, T_qps)
     setup, solve, T_prox = proxsuite_batch(S[:n_prox], F[:n_prox])
     base["proxsuite BatchQP, solve_in_parallel (2 threads), QP"] = (n_prox, solve, T_prox)
     fidx = np.flatnonzero(feas[:n_prox])

@@ -12,14 +12,14 @@ pose ``k + 1`` arrives after pose ``k`` is solved. With ``warm_start=True`` (met
 with its default exact batch kernel) the path is solved pose by pose and each pose starts from
 the active set that the previous pose's dual multipliers ``lambda`` induce, solved exactly (kept
 only if it is already certified, else the default start is used: a warm start never costs Newton
-steps). Whether it helps, measured by ``benchmarks/bench_batch.py`` (trajectory table) on the
-paper's square: it removes the Newton steps where the default start needs them -- a random walk
-with force (0.707, 0.707), t in [0.1, 10] N: 1.0 step per pose cold, 0.02 warm (99% of the poses
-certified at the start instead of 35%); the paper's circle with that force: 0.18 -> 0.00 -- and
-changes nothing where the default start is already exact (force (0, 1): 0 steps either way). The
-wall time per pose of the sequential mode (~25 us) is mostly the per-call overhead, so the gain
-in time is at most ~10%; the batched call (the default, for offline analysis) costs ~1 us per
-pose. The answers are identical up to rounding: the start never changes the certified optimum.
+steps). Whether it helps, measured by ``benchmarks/bench_batch.py`` (trajectory table, see
+``benchmarks/README.md``) on the paper's square with t in [0.1, 10] N: it removes the Newton steps
+where the default start needs them -- a random walk with force (0.707, 0.707): 1.55 steps per
+pose cold, 0.04 warm, 36 -> 28 us per pose; the paper's circle with that force: 0.19 -> 0.00 --
+and changes nothing where the default start is already exact (force (0, 1): 0 steps either way,
+~2 us more per pose for trying the warm start first). The sequential mode costs ~25 us per pose,
+mostly per-call overhead; the batched call (the default, for offline analysis) costs ~1-3 us.
+The answers are identical up to rounding: the start never changes the certified optimum.
 """
 
 from __future__ import annotations
