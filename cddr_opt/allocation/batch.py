@@ -41,8 +41,18 @@ Why the problems are small. ``S`` has two rows, so each problem has a two-dimens
 * Minimum largest tension. ``max_i t_i <= tau`` is feasible iff ``f`` lies in the zonotope
   ``S [t_min, min(t_max, tau)]``; its support function along each edge normal is piecewise
   linear and non-decreasing in ``tau``, so the smallest ``tau`` is found exactly by inverting
-  ``2n + 2`` piecewise-linear functions, and the tensions are the minimum 2-norm ones with
-  ``t <= tau``.
+  ``2n + 2`` piecewise-linear functions. On the binding edge the tensions follow in closed form
+  (the cables parallel to the edge share the rest by an exact 1-D minimum 2-norm split); where
+  no edge binds they are the minimum 2-norm ones with ``t <= tau``.
+
+"Exact" means exact up to rounding, stated as a backward error: an ``OPTIMAL`` answer is the
+exact optimum for a force within ``tol * scale`` of ``f`` (:data:`DEFAULT_TOL`), with the bounds
+met exactly; typical residuals are ~1e-16 relative.
+
+Speed (``benchmarks/README.md``): on the paper's square, ~1.3 M poses/s (min 2-norm) and ~2 M
+poses/s (min 1-norm) on one core. Batches of at most :data:`SMALL_BATCH` poses take a scalar
+path (the same algorithms in Python floats, a few microseconds a pose) for single-pose calls
+in control loops; :func:`min_norm2` accepts the previous pose's multipliers as a warm start.
 
 Units: tensions and forces in newtons [N]; ``S`` is dimensionless (unit columns ``-L_hat_i``
 for a cable robot, but any finite ``2 x n`` matrix is accepted).
