@@ -395,9 +395,7 @@ class _Norm2Chunk:
         """``z``, ``t(lambda)``, the residual ``g = f - S t``, convergence, and ``q(lambda)``."""
         z = self.z(lam0, lam1)
         t = np.minimum(np.maximum(z, self.lo), self.hi)
-        g0 = self.f0 - (self.S0 * t).sum(0)
-        g1 = self.f1 - (self.S1 * t).sum(0)
-        scale = np.abs(self.f0) + np.abs(self.f1) + (self.sn * np.abs(t)).sum(0)
+        g0, g1, scale = _residual(self.S0, self.S1, self.f0, self.f1, t, self.sn)
         rel = np.abs(g0) + np.abs(g1)
         conv = rel <= tol * scale
         # q = lambda.f + sum_i [ (t - r)^2 / 2 - (z - r) t ] w_i^2
@@ -428,6 +426,13 @@ def _solve2(h00, h01, h11, b0, b1):
         x1 = (b1 - m * b0) / (h11 - m * h01)
         x0 = (b0 - h01 * x1) / h00
     return x0, x1
+
+
+def _residual(S0, S1, f0, f1, t, sn):
+    """``g = f - S t`` and the certificate's scale ``|f|_1 + sum_i |s_i|_1 |t_i|`` [N]."""
+    g0 = f0 - (S0 * t).sum(0)
+    g1 = f1 - (S1 * t).sum(0)
+    return g0, g1, np.abs(f0) + np.abs(f1) + (sn * np.abs(t)).sum(0)
 
 
 def _line_search(z, c, lo, hi, sig, slope0):
@@ -1024,12 +1029,10 @@ def _lp_recover(S0, S1, f0, f1, lo, hi, c, sn, b, lam0, lam1, tol):
     t[k, cols] = tk
     lb = np.broadcast_to(lo, (n, m))
     ub = np.broadcast_to(hi, (n, m))
-    scale = np.abs(f0) + np.abs(f1) + (sn * np.abs(t)).sum(0)
-    btol = tol * scale
+    btol = tol * _residual(S0, S1, f0, f1, t, sn)[2]
     inside = ((t >= lb - btol) & (t <= ub + btol)).all(0)
     t = np.minimum(np.maximum(t, lb), ub)
-    g0 = f0 - (S0 * t).sum(0)
-    g1 = f1 - (S1 * t).sum(0)
+    g0, g1, scale = _residual(S0, S1, f0, f1, t, sn)
     ok = inside & (np.abs(g0) + np.abs(g1) <= tol * scale) & ~tied
     return t, ok, tied
 
@@ -1336,10 +1339,7 @@ def _facet_tensions(S0, S1, f0, f1, lo, cap, nu, tol):
     c = np.where(par, e0 * S0 + e1 * S1, 0.0)
     tp = _split_along(c, lb, ub, e0 * r0 + e1 * r1)
     t = np.where(par, tp, t)
-    g0 = f0 - (S0 * t).sum(0)
-    g1 = f1 - (S1 * t).sum(0)
-    sn = np.abs(S0) + np.abs(S1)
-    scale = np.abs(f0) + np.abs(f1) + (sn * np.abs(t)).sum(0)
+    g0, g1, scale = _residual(S0, S1, f0, f1, t, np.abs(S0) + np.abs(S1))
     ok = par.any(0) & (np.abs(g0) + np.abs(g1) <= tol * scale)
     return t, ok
 
