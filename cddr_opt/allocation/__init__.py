@@ -13,6 +13,7 @@ from .core import (
     register_method,
     verify_tensions,
 )
+from .trajectory import TrajectoryAllocation, allocate_trajectory
 
 __all__ = [
     "Allocation",
@@ -20,7 +21,9 @@ __all__ = [
     "MethodInfo",
     "MethodOutput",
     "Status",
+    "TrajectoryAllocation",
     "allocate",
+    "allocate_trajectory",
     "available_methods",
     "build_problem",
     "method_info",

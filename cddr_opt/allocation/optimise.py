@@ -170,17 +170,21 @@ def solve_qp(
         Reference tensions [N] (e.g. a mid-range value for a stiffer, more central solution).
     solver_options
         Native options passed to the backend, overriding :data:`TIGHT_QP_OPTIONS`.
+    lam0
+        ``solver="batch"`` only: initial dual ``(2,)`` or ``(N, 2)`` (a warm start, e.g. the
+        previous pose's ``extras["dual"]``).
     """
+    lam0 = options.pop("lam0", None) if solver == "batch" else None
     warn_ignored(options, "qp")
     solver = _check_backend(solver, QP_BACKENDS, "qp")
-    w, r = _weights_and_ref(problem, weights, t_ref)
-    if solver == "batch":
+    if solver == "batch":  # validates weights and t_ref itself
         from .batch import min_norm2
 
         sol = min_norm2(problem.S, problem.force, problem.t_min, problem.t_max,
-                        t_ref=r, weights=w)
+                        t_ref=t_ref, weights=weights, lam0=lam0)
         return MethodOutput(sol.tensions, sol.status, sol.objective, "batch",
                             {"dual": sol.dual, "iterations": sol.iterations})
+    w, r = _weights_and_ref(problem, weights, t_ref)
     if solver == "cvxpy":
         T, status, _ = _cvxpy_loop(problem, "sum_squares", w, r, None, solver_options)
     else:
