@@ -320,3 +320,30 @@ def test_method_n_cables_restriction():
         robot = CableRobot.regular(3 if 3 not in n_ok else 5, 1.0)
         with pytest.raises(ValueError, match="cables"):
             allocate(robot, [0.0, 0.0], [0.0, 1.0], m, 0.0, 10.0)
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_empty_batch(case: Case):
+    """A batch of zero poses gives empty arrays, not an error."""
+    a = run(case, SQUARE, np.zeros((0, 2)), [0.0, 1.0], 0.0, 10.0)
+    assert a.tensions.shape == (0, 4) and a.feasible.shape == (0,) and a.status.shape == (0,)
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_shared_bounds_with_fallback_poses(case: Case):
+    """Scalar and (n,) bounds on a batch whose later poses take special paths (zero force at
+    the centre with t_min > 0: every cable at a bound; tight t_max): regression for a crash of
+    the linf kernel on shared bounds."""
+    if not applies(case, 4, True):
+        pytest.skip("method does not apply")
+    X = np.array([[0.05, 0.02], [0.0, 0.0], [0.0, 0.0], [-0.1, 0.1]])
+    F = np.array([[0.0, 1.0], [0.0, 0.0], [0.3, 0.0], [1.0, -0.5]])
+    for lo, hi in ((0.3, 5.0), (np.array([0.3, 0.2, 0.1, 0.3]), np.array([5.0, 4.0, 5.0, 6.0]))):
+        a = run(case, SQUARE, X, F, lo, hi)
+        check_valid(SQUARE, a, X, F, lo, hi)
+        S = SQUARE.structure_matrix(X)
+        n = SQUARE.n_cables
+        feas = feasible_reference(S, F, np.broadcast_to(lo, (4, n)), np.broadcast_to(hi, (4, n)))
+        assert not np.any(a.feasible & ~feas)
+        if case.objective is not None:
+            np.testing.assert_array_equal(a.feasible, feas)

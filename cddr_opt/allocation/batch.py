@@ -145,7 +145,7 @@ class _PerCable:
     """An input broadcastable to ``(N, n)``, kept as one ``(n, 1)`` column when every pose shares
     it, else as an ``(N, n)`` array; :meth:`cols` returns the cable-major ``(n, m)`` chunk."""
 
-    __slots__ = ("data", "shared")
+    __slots__ = ("N", "data", "shared")
 
     def __init__(self, value: object, N: int, n: int, name: str) -> None:
         try:
@@ -160,7 +160,11 @@ class _PerCable:
             raise ValueError(
                 f"{name} must be broadcastable to ({N}, {n}), got shape {arr.shape}"
             ) from None
-        if arr.ndim < 2 or arr.shape[0] == 1 or arr.strides[0] == 0:
+        self.N = N
+        if N == 0:
+            self.shared = False
+            self.data = np.zeros((0, n))
+        elif arr.ndim < 2 or arr.shape[0] == 1 or arr.strides[0] == 0:
             # one row for every pose (also an (N, n) broadcast view, as built by allocate)
             self.shared = True
             row = arr[:1] if arr.ndim == 2 else arr
@@ -171,7 +175,9 @@ class _PerCable:
 
     def rows(self) -> np.ndarray:
         """The ``(N, n)`` (broadcast) view."""
-        return self.data.T if self.shared else self.data
+        if self.shared:
+            return np.broadcast_to(self.data.T, (self.N, self.data.shape[0]))
+        return self.data
 
     def cols(self, i0: int, i1: int) -> np.ndarray:
         if self.shared:

@@ -479,7 +479,10 @@ def allocate(
         raise ValueError(f"verify_tol must be a positive number, got {verify_tol!r}")
     problem = build_problem(anchors, x, force, t_min, t_max)
     start = time.perf_counter()
-    out = info.solve(problem, **options)
+    if problem.n_poses == 0:  # an empty batch: nothing to solve, an empty result
+        out = empty_output(problem, info.default_backend or info.name)
+    else:
+        out = info.solve(problem, **options)
     elapsed = time.perf_counter() - start
     return finalize(problem, out, info.name, elapsed, verify_tol)
 
