@@ -282,9 +282,29 @@ def test_plugin_method_registers_and_is_verified():
         core._REGISTRY.pop(name, None)
 
 
-def test_ignored_option_warns():
-    with pytest.warns(RuntimeWarning, match="ignores options: bogus"):
-        allocate(SQUARE, [0, 0], [0, 1], "paper", bogus=1)
+@pytest.mark.parametrize("method", ["paper", "pinv", "qp", "lp", "linf", "cvxpy"])
+def test_unknown_option_is_an_error(method):
+    """A misspelt option (tmax for t_max) must not silently change the problem."""
+    with pytest.raises(TypeError, match="unknown options: tmax"):
+        allocate(SQUARE, [0.1, 0], [0, 1], method, tmax=0.5)
+
+
+@pytest.mark.parametrize("objective", ["lp", "cvxpy"])
+def test_unbounded_objective_with_mixed_bounds(objective):
+    """Negative costs on cables without t_max: unbounded, never a finite 'optimum'."""
+    import cvxpy as cp
+
+    t_max = [np.inf, np.inf, np.inf, 5.0]
+    if objective == "lp":
+        kw = {"method": "lp", "cost": [-1.0, -1.0, -1.0, 0.0]}
+        solvers = ["batch", "highs", "cvxpy"]
+    else:
+        kw = {"method": "cvxpy", "objective": lambda t: -cp.sum(t[:3])}
+        solvers = [None]
+    for solver in solvers:
+        extra = {} if solver is None else {"solver": solver}
+        a = allocate(SQUARE, [0.1, -0.1], [0.3, -0.2], t_max=t_max, **kw, **extra)
+        assert not a.feasible and a.status in ("unbounded", "solver failed"), (solver, a)
 
 
 @pytest.mark.parametrize(

@@ -351,6 +351,6 @@ def test_bad_input():
     with pytest.raises(ValueError, match="variant"):
         closed_form_tensions(np.zeros((1, 2, 4)), np.zeros((1, 2)), np.zeros((1, 4)),
                              np.ones((1, 4)), np.zeros((1, 4)), "other")
-    with pytest.warns(RuntimeWarning, match="ignores options"):
+    with pytest.raises(TypeError, match="unknown options"):
         solve_closed_form(build_problem(robot.anchors, c, [1.0, 0.0], 0.0, 10.0), solver="x")
     np.testing.assert_allclose(reference_tension(np.zeros((2, 4)), np.full((2, 4), 6.0)), 3.0)

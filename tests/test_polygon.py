@@ -412,5 +412,5 @@ def test_bad_input(centre):
         feasible_polygon(build_problem(robot.anchors, c, [1.0, 0.0]), [1.0, 0.0])
     with pytest.raises(ValueError, match="tol"):
         feasible_polygon(robot.structure_matrix(c), [1.0, 0.0], tol=-1.0)
-    with pytest.warns(RuntimeWarning, match="ignores options"):
+    with pytest.raises(TypeError, match="unknown options"):
         solve_polygon(build_problem(robot.anchors, c, [1.0, 0.0], 0.0, 10.0), solver="x")

@@ -17,7 +17,6 @@ from __future__ import annotations
 import enum
 import importlib.util
 import time
-import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -544,12 +543,16 @@ def finalize(
 
 
 def warn_ignored(options: dict, method: str) -> None:
-    """Warn (stacklevel to the caller of allocate) about options a method does not use."""
+    """Reject options a method does not know (a misspelt ``tmax=`` must not pass silently).
+
+    Raises
+    ------
+    TypeError
+        Naming the unknown options and the method.
+    """
     if options:
-        warnings.warn(
-            f"method {method!r} ignores options: {', '.join(sorted(options))}",
-            RuntimeWarning,
-            stacklevel=4,
+        raise TypeError(
+            f"method {method!r} got unknown options: {', '.join(sorted(options))}"
         )
 
 

@@ -388,10 +388,13 @@ def _cvxpy_loop(
     lo = cp.Parameter(n, name="t_min")
     finite_hi = np.isfinite(problem.t_max)
     has_hi = bool(np.any(finite_hi))
+    # upper bounds only on cables whose t_max is finite: mask * t <= mask * t_max (DPP), so
+    # an unbounded objective stays unbounded instead of stopping at a finite stand-in
     hi = cp.Parameter(n, name="t_max") if has_hi else None
+    mask = cp.Parameter(n, nonneg=True, name="finite_t_max") if has_hi else None
     cons = [S @ t == f, t >= lo]
     if has_hi:
-        cons.append(t <= hi)
+        cons.append(cp.multiply(mask, t) <= hi)
     params: dict[str, Any] = {}
     if kind == "sum_squares":
         # W (t - r) = W t - (W r): two parameters that never multiply each other (DPP)
@@ -415,10 +418,6 @@ def _cvxpy_loop(
         raise ValueError("the cvxpy objective is not convex (DCP) in the tensions")
     opts = dict(CVXPY_CLARABEL_OPTIONS) if cvxpy_solver.upper() == "CLARABEL" else {}
     opts.update(solver_options or {})
-    # a finite stand-in for infinite upper bounds inside a parameter (never active: it is
-    # far above any tension the bounded problem can need and the output is verified)
-    big = 1e6 * max(1.0, float(np.max(np.where(finite_hi, problem.t_max, 0.0))),
-                    float(np.max(np.abs(problem.force))))
     T = np.full((N, n), np.nan)
     status = np.full(N, FAILED, dtype=np.int8)
     objs = np.full(N, np.nan)
@@ -427,7 +426,8 @@ def _cvxpy_loop(
         f.value = problem.force[p]
         lo.value = problem.t_min[p]
         if has_hi:
-            hi.value = np.where(finite_hi[p], problem.t_max[p], big)
+            hi.value = np.where(finite_hi[p], problem.t_max[p], 0.0)
+            mask.value = finite_hi[p].astype(float)
         if "w" in params:
             params["w"].value = w[p]
             params["wr"].value = w[p] * r[p]

@@ -70,7 +70,8 @@ def main(argv: list[str] | None = None) -> int:
         report = args._module.run(args)
         text = report.render(args.format)
         if args.out is not None:
-            args.out.parent.mkdir(parents=True, exist_ok=True)
+            if not args.out.parent.is_dir():
+                raise CliError(f"--out: directory {str(args.out.parent)!r} does not exist")
             args.out.write_text(text, encoding="utf-8")
             print(f"cddr-bench {args.command}: wrote {args.out}", file=sys.stderr)
         else:
@@ -81,6 +82,14 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"cddr-bench {args.command}: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:
+        print(f"cddr-bench {args.command}: error: not enough memory for this workload",
+              file=sys.stderr)
+        return 2
+    except Exception as exc:  # a bug: still one line, and a non-zero exit
+        print(f"cddr-bench {args.command}: internal error ({type(exc).__name__}): {exc}; "
+              "please report it", file=sys.stderr)
+        return 1
     return 0
 
 

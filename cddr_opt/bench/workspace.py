@@ -97,8 +97,8 @@ def _fmt_t(v: float) -> str:
 
 def run(args: argparse.Namespace) -> Report:
     robot = CableRobot.load(args.robot) if args.robot else CableRobot.preset(args.robot_preset)
-    if args.grid < 2:
-        raise ValueError(f"--grid must be at least 2, got {args.grid}")
+    if not 2 <= args.grid <= 5000:
+        raise ValueError(f"--grid must be between 2 and 5000, got {args.grid}")
     if args.t_min > args.t_max:
         raise ValueError(f"--t-min {args.t_min:g} N exceeds --t-max {_fmt_t(args.t_max)} N")
     if not math.isfinite(args.t_min):
