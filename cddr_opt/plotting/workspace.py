@@ -117,6 +117,11 @@ def plot_workspace_map(grid: WorkspaceGrid, metric: str, ax=None, title: str | N
             unit = f"{unit}; top colour: +inf" if unit else "top colour: +inf"
     cb.set_label(f"{label} [{unit}]" if unit else label)
     draw_robot(ax, grid.anchors)
+    # leave room around the grid for the anchor labels (a top anchor's label met the title)
+    span = max(np.ptp(grid.xs), np.ptp(grid.ys))
+    pad = 0.08 * span
+    ax.set_xlim(grid.xs.min() - pad, grid.xs.max() + pad)
+    ax.set_ylim(grid.ys.min() - pad, grid.ys.max() + pad)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
