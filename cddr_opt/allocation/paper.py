@@ -45,6 +45,7 @@ from .pinv import pinv_tensions
 __all__ = ["bracketing_pair", "null_space_tensions", "pair_tensions", "solve_paper"]
 
 _TWO_PI = 2.0 * np.pi
+_CHUNK = 16384  # poses per chunk: the working set of a chunk stays in L2 cache
 
 
 def _kernel_vector_3(S: np.ndarray) -> np.ndarray:
@@ -77,52 +78,162 @@ def null_space_tensions(
     return T, status, {"alpha": alpha, "kernel_vector": N}
 
 
+def _bound_take(B: np.ndarray, s: int, e: int, j: np.ndarray, flat: np.ndarray) -> np.ndarray:
+    """``B[s + p, j[p]]`` for a chunk of an ``(N, n)`` bound array (often a broadcast view).
+
+    ``flat`` holds the pose-major flat indices ``p * n + j[p]``.
+    """
+    if B.strides[0] == 0:  # the same bounds for every pose (a broadcast scalar or (n,) row)
+        return B[s].take(j)
+    return np.ascontiguousarray(B[s:e]).reshape(-1).take(flat)
+
+
+def _weighted_rows(U: np.ndarray, B: np.ndarray, s: int, e: int) -> np.ndarray:
+    """``sum_i U[i, p] * B[s + p, i]`` for cable-major ``U`` ``(n, c)``: the pull ``S t_min``."""
+    if B.strides == (0, 0):  # one scalar bound
+        return U.sum(axis=0) * B[s, 0]
+    w = B[s][:, None] if B.strides[0] == 0 else B[s:e].T
+    return (U * w).sum(axis=0)
+
+
+def _first_argmax(K: np.ndarray) -> np.ndarray:
+    """First index of the largest entry of each column of ``K`` ``(n, c)`` (a loop over rows)."""
+    j = np.zeros(K.shape[1], dtype=np.intp)
+    best = K[0].copy()
+    for i in range(1, K.shape[0]):
+        gt = K[i] > best
+        np.maximum(best, K[i], out=best)
+        j += gt * (i - j)  # arithmetic blend: no masked writes
+    return j
+
+
+def _pair_chunk(Ux: np.ndarray, Uy: np.ndarray, gx: np.ndarray, gy: np.ndarray):
+    """Bracketing pair of one chunk from cable-major unit pull directions ``(n, c)``.
+
+    Returns ``(j, k, C, gn)`` with ``C[i] = u_i x g`` and ``gn = |g|``.
+
+    With unit ``u_i`` and ``theta_i`` the clockwise angle from ``g`` to ``u_i`` (in
+    ``[0, 2 pi)``), ``C[i] = |g| sin(theta_i)`` and ``D[i] = u_i . g = |g| cos(theta_i)``, so
+    the key ``|g| + D`` where ``C >= 0`` (``theta in [0, pi]``) and ``-(|g| + D)`` where
+    ``C < 0`` (``theta in (pi, 2 pi)``) is continuous and strictly decreasing in ``theta``:
+    its first argmax is the first argmin of ``theta``, i.e. ``j``. The mirrored key (sign of
+    ``-C``, zero counted as positive) decreases with the counterclockwise angle, and its first
+    argmax among the cables other than ``j`` is ``k``. No trigonometry, no ``mod``, no masked
+    selects: the keys are ``copysign(|g| + D, +-C)`` (``|g| + D >= 0``).
+    """
+    c = Ux.shape[1]
+    C = Ux * gy
+    C -= Uy * gx
+    C += 0.0  # -0.0 -> +0.0: a direction exactly along g or opposite to it counts as C >= 0
+    A = Ux * gx
+    A += Uy * gy
+    gn = np.sqrt(gx * gx + gy * gy)
+    A += gn  # |g| (1 + cos theta) >= 0 up to rounding; copysign uses its magnitude
+    K = np.copysign(A, C)
+    j = _first_argmax(K)
+    np.subtract(0.0, C, out=K)  # -C with +0.0 for zeros
+    Kk = np.copysign(A, K, out=K)
+    Kk.reshape(-1)[j * c + np.arange(c)] = -np.inf  # k != j
+    k = _first_argmax(Kk)
+    return j, k, C, gn
+
+
 def bracketing_pair(S: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The angular neighbours ``(j, k)`` of direction ``g`` among the columns of ``S``.
 
     ``j`` is the nearest pull direction clockwise of ``g`` (or on it), ``k`` the nearest
-    counterclockwise. Returns ``(j, k, span)`` where ``span`` is the counterclockwise angle from
-    ``u_j`` to ``u_k`` [rad]; ``g`` is in the cone of the pair iff ``span <= pi``.
+    counterclockwise (other than ``j``); ties go to the lower cable index. Returns
+    ``(j, k, span)`` where ``span`` is the counterclockwise angle from ``u_j`` to ``u_k``
+    [rad]; ``g`` is in the cone of the pair iff ``span <= pi``. The columns of ``S`` must be
+    unit vectors (as :func:`~cddr_opt.allocation.core.build_problem` makes them).
     """
-    ang = np.arctan2(S[:, 1], S[:, 0])  # (N, n)
-    ga = np.arctan2(g[:, 1], g[:, 0])[:, None]
-    ccw = np.mod(ang - ga, _TWO_PI)  # offset counterclockwise from g
-    cw = np.mod(ga - ang, _TWO_PI)  # offset clockwise from g
-    j = np.argmin(cw, axis=1)
-    k = np.argmin(np.where(np.arange(S.shape[2]) == j[:, None], np.inf, ccw), axis=1)
+    S = np.asarray(S, dtype=float)
+    g = np.asarray(g, dtype=float)
+    Ux, Uy = np.ascontiguousarray(S[:, 0].T), np.ascontiguousarray(S[:, 1].T)
+    gx, gy = np.ascontiguousarray(g[:, 0]), np.ascontiguousarray(g[:, 1])
+    j, k, _, _ = _pair_chunk(Ux, Uy, gx, gy)
     rows = np.arange(S.shape[0])
-    span = cw[rows, j] + ccw[rows, k]
+    span = np.mod(np.arctan2(S[rows, 1, k], S[rows, 0, k])
+                  - np.arctan2(S[rows, 1, j], S[rows, 0, j]), _TWO_PI)
+    # u_j == u_k: span 0 when g is along them, else all the way round
+    same = span == 0.0
+    ax, ay = S[rows, 0, j], S[rows, 1, j]
+    along = (ax * gy - ay * gx == 0.0) & (ax * gx + ay * gy > 0.0)
+    span[same & ~along] = _TWO_PI
     return j, k, span
 
 
-def pair_tensions(problem: AllocationProblem) -> tuple[np.ndarray, np.ndarray, dict]:
-    """Section 4.2.2 for a batch: the cable-pair method with the others at ``t_min``."""
-    S, tmin = problem.S, problem.t_min
-    N = S.shape[0]
-    rows = np.arange(N)
-    g = problem.force - np.einsum("pij,pj->pi", S, tmin)
-    j, k, span = bracketing_pair(S, g)
-    a, b = S[rows, :, j], S[rows, :, k]  # (N, 2) columns of the reduced system
-    det = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    safe = np.where(np.abs(det) > 1e-14, det, 1.0)
-    sj = (g[:, 0] * b[:, 1] - g[:, 1] * b[:, 0]) / safe  # Cramer's rule
-    sk = (a[:, 0] * g[:, 1] - a[:, 1] * g[:, 0]) / safe
-    zero_g = np.hypot(g[:, 0], g[:, 1]) <= 1e-15
-    # collinear pair (span == pi or 0): g lies along u_j, carried by cable j alone
-    along = np.abs(det) <= 1e-14
-    gn = np.hypot(g[:, 0], g[:, 1])
-    sj = np.where(along, gn * (np.einsum("pi,pi->p", a, g) > 0), sj)
-    sk = np.where(along, 0.0, sk)
-    sj = np.where(zero_g, 0.0, sj)
-    sk = np.where(zero_g, 0.0, sk)
-    T = tmin.copy()
-    T[rows, j] += np.maximum(sj, 0.0)
-    T[rows, k] += np.maximum(sk, 0.0)
-    cone_ok = (span <= np.pi + 1e-12) | zero_g
-    status = np.full(N, FEASIBLE, dtype=np.int8)
-    status[np.any(T > problem.t_max, axis=1)] = BOUNDS_EXCEEDED
-    status[~cone_ok] = INFEASIBLE
-    return T, status, {"pair": np.stack([j, k], axis=1)}
+def pair_tensions(
+    problem: AllocationProblem, chunk: int = _CHUNK
+) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Section 4.2.2 for a batch: the cable-pair method with the others at ``t_min``.
+
+    Processes the batch in chunks of ``chunk`` poses in a cable-major layout: the pair comes
+    from the cross and dot products of the pull directions with ``g`` (:func:`_pair_chunk`),
+    the reduced 2x2 system (9b) is solved by Cramer's rule, and only the two active tensions
+    are written. The cone test ``span <= pi`` (with the angular slack ``1e-12`` [rad]) reads
+    ``det(u_j, u_k) > 0``, or ``u_j . u_k < 0`` and ``det >= -1e-12``, or ``det = 0`` with
+    ``g`` along ``u_j``.
+    """
+    S, tmin, tmax, F = problem.S, problem.t_min, problem.t_max, problem.force
+    N, n = S.shape[0], S.shape[2]
+    T = np.empty((N, n))
+    status = np.empty(N, dtype=np.int8)
+    pair = np.empty((N, 2), dtype=np.intp)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for s in range(0, N, chunk):
+            e = min(s + chunk, N)
+            c = e - s
+            U = np.ascontiguousarray(S[s:e].transpose(1, 2, 0))  # (2, n, c)
+            Ux, Uy = U[0], U[1]
+            gx = F[s:e, 0] - _weighted_rows(Ux, tmin, s, e)
+            gy = F[s:e, 1] - _weighted_rows(Uy, tmin, s, e)
+            j, k, C, gn = _pair_chunk(Ux, Uy, gx, gy)
+            ar = np.arange(c)
+            fj, fk = j * c + ar, k * c + ar  # cable-major flat indices
+            ax, ay = Ux.reshape(-1).take(fj), Uy.reshape(-1).take(fj)
+            bx, by = Ux.reshape(-1).take(fk), Uy.reshape(-1).take(fk)
+            cj, ck = C.reshape(-1).take(fj), C.reshape(-1).take(fk)
+            det = ax * by
+            det -= ay * bx
+            sj = -(ck / det)  # Cramer's rule: (g x b) / (a x b)
+            sk = cj / det  # (a x g) / (a x b)
+            zero_g = gn <= 1e-15
+            along = np.abs(det) <= 1e-14
+            fix = along | zero_g
+            if fix.any():
+                # collinear pair (span 0 or pi): g along u_j is carried by cable j alone
+                r = np.flatnonzero(fix)
+                dj = ax[r] * gx[r] + ay[r] * gy[r]
+                sj[r] = np.where(zero_g[r], 0.0, gn[r] * (dj > 0.0))
+                sk[r] = 0.0
+            np.maximum(sj, 0.0, out=sj)
+            np.maximum(sk, 0.0, out=sk)
+            Tc = T[s:e]
+            Tc[...] = tmin[s:e]
+            pj, pk = ar * n, ar * n
+            pj += j
+            pk += k
+            tj = _bound_take(tmin, s, e, j, pj) + sj
+            tk = _bound_take(tmin, s, e, k, pk) + sk
+            Tf = Tc.reshape(-1)
+            Tf[pj] = tj
+            Tf[pk] = tk
+            over = (tj > _bound_take(tmax, s, e, j, pj)) | (tk > _bound_take(tmax, s, e, k, pk))
+            dot = ax * bx
+            dot += ay * by
+            ok = (det > 0.0) | ((dot < 0.0) & (det >= -1e-12)) | zero_g
+            deg = det == 0.0
+            if deg.any():  # u_j == u_k: in the cone only if g is along them
+                r = np.flatnonzero(deg & (dot > 0.0))
+                ok[r] |= (cj[r] == 0.0) & (ax[r] * gx[r] + ay[r] * gy[r] > 0.0)
+            st = status[s:e]
+            st[...] = FEASIBLE
+            st[over] = BOUNDS_EXCEEDED
+            st[~ok] = INFEASIBLE
+            pair[s:e, 0] = j
+            pair[s:e, 1] = k
+    return T, status, {"pair": pair}
 
 
 @register_method(
