@@ -627,3 +627,68 @@ def test_core_single_pose_fast_path_matches_general_path():
         build_problem(robot.anchors, [0.0, 0.0], [0.0, 1.0], -1.0, 1.0)
     with pytest.raises(ValueError, match="force must be finite"):
         build_problem(robot.anchors, [0.0, 0.0], [np.inf, 1.0], 0.0, 1.0)
+
+
+# ---------------------------------------------------------------------------- force scales
+def _outside_pose():
+    """A 3-cable pose outside the statics workspace (tests/problems.random_layout, seed 1):
+    f = (a, 0) is outside the cone of the cables for every a > 0."""
+    S = np.array([[[0.88135393, -0.87917738, -0.93770803],
+                   [0.47245661, 0.47649463, -0.3474243]]])
+    return S
+
+
+@pytest.mark.parametrize("a", [5e-324, 2.2250738585072014e-308, 1e-300, 1e-200, 1e-12])
+@pytest.mark.parametrize("hi", [1.0, 1e6, INF])
+def test_tiny_force_outside_the_cone_is_met_by_zero_tensions(a, hi):
+    """Regression: t = 0 meets a force of 1e-300 N to 1e-300 N, but the certificate scaled with
+    |f| alone could never accept it ("solver failed" after 51 Newton steps). With the 1 N floor
+    of the scale (as allocate's verification) the answer is t ~ 0, OPTIMAL, for every kernel
+    (batch and scalar paths); with t_min = 0.2 the force is infeasible."""
+    S = _outside_pose()
+    f = np.array([[a, 0.0]])
+    for rows in (1, 10):  # 1: scalar path; 10: vectorised kernel
+        Sr, fr = np.repeat(S, rows, 0), np.repeat(f, rows, 0)
+        assert batch.feasible(Sr, fr, 0.0, hi).all()
+        for kernel in (batch.min_norm2, batch.min_norm1, batch.min_inf):
+            sol = kernel(Sr, fr, 0.0, hi)
+            assert (sol.status == OPTIMAL).all(), kernel.__name__
+            t = sol.tensions
+            assert np.all(t >= 0) and np.all(t <= hi) and np.abs(t).max() <= 1e-9
+            assert np.abs(np.einsum("pij,pj->pi", Sr, t) - fr).max() <= 1e-10
+        assert not batch.feasible(Sr, fr, 0.2, hi).any()
+        for kernel in (batch.min_norm2, batch.min_norm1, batch.min_inf):
+            assert (kernel(Sr, fr, 0.2, hi).status == INFEASIBLE).all()
+
+
+def test_no_failures_across_force_magnitudes():
+    """Forces from 1e-300 N to 1e6 N, t_min 0 and > 0, t_max small, huge and infinite, random
+    poses in and out of the workspace: every pose is OPTIMAL exactly where the exact test says
+    feasible, INFEASIBLE elsewhere (never FAILED), and the answers meet S t = f within the
+    certificate band (1e-10 of 1 N + |f|_1 + sum |s_i|_1 t_i) and the bounds."""
+    rng = np.random.default_rng(7)
+    bad = []
+    for n in (3, 4, 6):
+        for _ in range(4):
+            robot = random_robot(n, rng)
+            X = rng.uniform(-1.2, 1.2, size=(40, 2))
+            S = robot.structure_matrix(X)
+            for mag in (1e-300, 1e-12, 1e-8, 1e-3, 1.0, 1e6):
+                F = rng.normal(size=(40, 2)) * mag
+                for lo, hi in ((0.0, 1.0), (0.0, INF), (0.2, 1.0), (0.0, 1e6), (1.0, 1e6)):
+                    fe = batch.feasible(S, F, lo, hi)
+                    for kernel in (batch.min_norm2, batch.min_norm1, batch.min_inf):
+                        sol = kernel(S, F, lo, hi)
+                        ok = sol.status == OPTIMAL
+                        # INFEASIBLE where the band test accepts is allowed only for forces
+                        # strictly outside the set (near its sharp vertices)
+                        strict = batch.feasible(S, F, lo, hi, tol=1e-300)
+                        if (sol.status == FAILED).any() or (ok & ~fe).any() or (
+                                ~ok & strict).any():
+                            bad.append((kernel.__name__, n, mag, lo, hi))
+                        t = sol.tensions[ok]
+                        r = np.abs(np.einsum("pij,pj->pi", S[ok], t) - F[ok]).sum(1)
+                        band = 1e-10 * (1 + np.abs(F[ok]).sum(1)
+                                        + (np.abs(S[ok]).sum(1) * t).sum(1))
+                        assert np.all(r <= band) and np.all(t >= lo) and np.all(t <= hi)
+    assert not bad, bad[:5]

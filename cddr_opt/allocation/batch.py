@@ -83,13 +83,21 @@ __all__ = [
 #: Poses per chunk: the working arrays of one chunk stay in the CPU cache.
 DEFAULT_CHUNK = 16384
 #: Relative tolerance of every certificate: residual ``|S t - f|_1 <= tol * scale`` with
-#: ``scale = |f|_1 + sum_i |s_i|_1 |t_i|`` [N], the bounds holding exactly. An answer is thus the
+#: ``scale = 1 N + |f|_1 + sum_i |s_i|_1 |t_i|`` [N] (:data:`_FORCE_FLOOR`), the bounds holding
+#: exactly. An answer is thus the
 #: exact optimum for a force within ``tol * scale`` of ``f`` (a backward error). Typical
 #: residuals are at rounding level (~1e-16): a Newton step in the right active set is exact, and
 #: answers above ``1e-3 * tol`` get one more (polishing) step. The tolerance only matters in
 #: degenerate poses (``f`` on the boundary of the feasible set with nearly parallel cables),
 #: where ``cond(H) * eps`` is the attainable accuracy.
 DEFAULT_TOL = 1e-10
+#: Floor of every certificate and feasibility scale [N] (added to ``scale``): without it a force
+#: of 1e-300 N just outside the cone of the cables (a pose outside the statics workspace, with
+#: ``t_min = 0``) could never be certified -- its residual ``|f|`` is never below ``tol * |f|``
+#: -- although ``t = 0`` meets it to 1e-300 N. With it, forces are compared on an absolute scale
+#: of at least 1 N (as :func:`~cddr_opt.allocation.core.verify_tensions` does): an ``OPTIMAL``
+#: answer is exact for a force within ``tol * (1 N + |f|_1 + sum_i |s_i|_1 |t_i|)`` of ``f``.
+_FORCE_FLOOR = 1.0
 #: Two cable directions whose cross product is below this (relative) are treated as parallel.
 _PARALLEL_TOL = 1e-13
 #: Relative size of a reduced cost below which it counts as zero (a tie between optima).
@@ -320,11 +328,21 @@ def _feasible_cols(S0, S1, f0, f1, lo, hi, rtol):
     D = hi - lo
     inf = np.isinf(D)
     Dfin = np.where(inf, 0.0, D)
-    y, p, vn, sn = _support_terms(S0, S1, g0, g1)
-    rhs = (p * Dfin[None]).sum(1)
+    y, p, _, sn = _support_terms(S0, S1, g0, g1)
+    pD = p * Dfin[None]
+    rhs = pD.sum(1)
     unbounded = ((p > 0) & inf[None]).any(1) if inf.any() else False
-    scale = _force_scale(f0, f1, sn, lo, Dfin)
-    ok = (y <= rhs + rtol * vn * scale) | unbounded
+    # the band of direction k is the certificate's scale at the support point of that edge
+    # (cables pulling outwards at t_max, the others at t_min), so that a force accepted here
+    # can be certified by the kernels (a band scaled by every t_max would accept forces far
+    # outside the zonotope when t_max >> |f|)
+    snD = np.where(pD > 0, sn[None] * Dfin[None], 0.0).sum(1)
+    scale = _FORCE_FLOOR + np.abs(f0) + np.abs(f1) + (sn * np.abs(lo)).sum(0) + snD
+    # |S t - f|_1 <= rtol * scale for some t in the box iff, along every normal nu,
+    # nu . f <= h(nu) + |nu|_inf rtol scale (the band is an l1 ball, as in the certificates)
+    V0, V1 = _directions(S0, S1)
+    vinf = np.maximum(np.abs(V0), np.abs(V1))
+    ok = (y <= rhs + rtol * vinf * scale) | unbounded
     return ok.all(0)
 
 
@@ -435,10 +453,10 @@ def _solve2(h00, h01, h11, b0, b1):
 
 
 def _residual(S0, S1, f0, f1, t, sn):
-    """``g = f - S t`` and the certificate's scale ``|f|_1 + sum_i |s_i|_1 |t_i|`` [N]."""
+    """``g = f - S t`` and the certificate's scale ``1 + |f|_1 + sum_i |s_i|_1 |t_i|`` [N]."""
     g0 = f0 - (S0 * t).sum(0)
     g1 = f1 - (S1 * t).sum(0)
-    return g0, g1, np.abs(f0) + np.abs(f1) + (sn * np.abs(t)).sum(0)
+    return g0, g1, _FORCE_FLOOR + np.abs(f0) + np.abs(f1) + (sn * np.abs(t)).sum(0)
 
 
 def _line_search(z, c, lo, hi, sig, slope0):
@@ -697,7 +715,7 @@ def _enumerate_norm2(ch: _Norm2Chunk, tol: float):
         t = np.minimum(np.maximum(z, lo[None]), hi[None])
         g0 = ch.f0 - (ch.S0[None] * t).sum(1)
         g1 = ch.f1 - (ch.S1[None] * t).sum(1)
-        scale = np.abs(ch.f0) + np.abs(ch.f1) + (ch.sn[None] * np.abs(t)).sum(1)
+        scale = _FORCE_FLOOR + np.abs(ch.f0) + np.abs(ch.f1) + (ch.sn[None] * np.abs(t)).sum(1)
         res = np.where(regular, (np.abs(g0) + np.abs(g1)) / scale, np.inf)
         k = np.argmin(res, axis=0)
         rk = res[k, cols]
@@ -706,6 +724,48 @@ def _enumerate_norm2(ch: _Norm2Chunk, tol: float):
         best0 = np.where(better, x0[k, cols], best0)
         best1 = np.where(better, x1[k, cols], best1)
     return best0, best1, best_res <= tol
+
+
+def _boundary_answer(S0, S1, f0, f1, lo, hi, sn, tol):
+    """Tensions on the boundary of the zonotope ``S [lo, hi]`` nearest ``f``, if within the band.
+
+    Each edge of the zonotope has one free cable ``j`` (normal ``nu = +-perp(s_j)``): the others
+    sit at ``hi`` (``nu . s_i > 0``) or ``lo``, and ``t_j`` is the clipped projection. Edges with
+    a cable parallel to ``s_j`` (where the point would not be unique) or at infinity are
+    skipped. Returns ``t`` ``(n, m)`` and ``ok`` (the residual within ``tol * scale``).
+    """
+    n, m = S0.shape
+    lb = np.broadcast_to(lo, (n, m))
+    ub = np.broadcast_to(hi, (n, m))
+    best_r = np.full(m, np.inf)
+    best_t = np.full((n, m), np.nan)
+    for j in range(n):
+        cross = S0[j] * S1 - S1[j] * S0  # (n, m): nu . s_i for nu = perp(s_j)
+        par = np.abs(cross) <= _PARALLEL_TOL * sn[j] * sn
+        par[j] = False
+        uniq = ~par.any(0)
+        ss = S0[j] * S0[j] + S1[j] * S1[j]
+        for sign in (1.0, -1.0):
+            up = sign * cross > 0
+            up[j] = False
+            t = np.where(up, ub, lb)
+            valid = uniq & ~(up & np.isinf(ub)).any(0)
+            t = np.where(np.isfinite(t), t, 0.0)
+            t[j] = 0.0
+            h0 = f0 - (S0 * t).sum(0)
+            h1 = f1 - (S1 * t).sum(0)
+            # t_j minimising the l1 residual |h - s_j t_j|_1: a breakpoint h0/a or h1/b (or the
+            # l2 projection), clipped to the bounds
+            with np.errstate(divide="ignore", invalid="ignore"):
+                cands = ((S0[j] * h0 + S1[j] * h1) / ss, h0 / S0[j], h1 / S1[j])
+            for tj in cands:
+                t[j] = np.minimum(np.maximum(np.where(np.isfinite(tj), tj, 0.0), lb[j]), ub[j])
+                g0, g1, scale = _residual(S0, S1, f0, f1, t, sn)
+                r = np.where(valid, (np.abs(g0) + np.abs(g1)) / scale, np.inf)
+                better = r < best_r
+                best_r = np.where(better, r, best_r)
+                best_t[:, better] = t[:, better]
+    return best_t, best_r <= tol
 
 
 def _rank2(S0, S1, det, tr) -> np.ndarray:
@@ -823,6 +883,23 @@ def _norm2_chunk(ch: _Norm2Chunk, lam_init, max_iter, tol):
         e0 = np.where(ok, e0, 0.0)
         e1 = np.where(ok, e1, 0.0)
         _newton_norm2(fb, e0, e1, 3, tol, rtol_feas, st_f, T_f, L_f, I_f)
+        still = np.flatnonzero(st_f == FAILED)
+        if still.size:
+            # a force in the tolerance band just outside the feasible set: the dual is
+            # unbounded and no active set meets f exactly; the nearest edge point is the only
+            # feasible point for its own force (so the optimum of every objective there)
+            bs = fb.subset(still)
+            tb, okb = _boundary_answer(bs.S0, bs.S1, bs.f0, bs.f1, bs.lo, bs.hi, bs.sn, tol)
+            si = still[okb]
+            st_f[si] = OPTIMAL
+            T_f[:, si] = tb[:, okb]
+            rest = still[~okb]
+            if rest.size:
+                # left uncertified (near a sharp vertex of the set, where the tolerance band of
+                # the edge test reaches further than tol): infeasible if f is strictly outside
+                bs = fb.subset(rest)
+                inside = _feasible_cols(bs.S0, bs.S1, bs.f0, bs.f1, bs.lo, bs.hi, 0.0)
+                st_f[rest[~inside]] = INFEASIBLE
         st_w[left] = st_f
         T_w[:, left] = T_f
         L_w[:, left] = L_f
@@ -1043,8 +1120,12 @@ def _lp_recover(S0, S1, f0, f1, lo, hi, c, sn, b, lam0, lam1, tol):
     return t, ok, tied
 
 
-def _lp_chunk(S0, S1, f0, f1, lo, hi, c, tol):
-    """Solve one chunk of the LP; returns ``status, T, LAM, IT`` for its poses."""
+def _lp_chunk(S0, S1, f0, f1, lo, hi, c, tol, project=True):
+    """Solve one chunk of the LP; returns ``status, T, LAM, IT`` for its poses.
+
+    ``project``: solve the poses left uncertified (forces in the tolerance band outside the
+    feasible set) for the nearby feasible force of their minimum 2-norm answer.
+    """
     n, m = S0.shape
     sn = np.abs(S0) + np.abs(S1)
     g0 = f0 - (S0 * lo).sum(0)
@@ -1133,6 +1214,32 @@ def _lp_chunk(S0, S1, f0, f1, lo, hi, c, tol):
         T[:, sel[oks]] = ts[:, oks]
         LAM[0, sel[oks]], LAM[1, sel[oks]] = la0[oks], la1[oks]
         left = left[~np.isin(left, sel[oks])]
+    if left.size and project:
+        # A force within the tolerance band just outside the feasible set (the exact test
+        # accepts it): no vertex's primal is within the bounds. Its minimum 2-norm answer t2 is
+        # certified for f' = S t2, which lies inside the set (to rounding) within the band of f;
+        # the LP is solved for f' and its answer kept where it also meets f within the band.
+        nl = left.size
+        Sl = np.stack([S0[:, left].T, S1[:, left].T], axis=1)
+        lo_l = np.broadcast_to(pick(lo, left), (n, nl)).T
+        hi_l = np.broadcast_to(pick(hi, left), (n, nl)).T
+        sol = min_norm2(Sl, np.stack([f0[left], f1[left]], axis=1), lo_l, hi_l, tol=tol)
+        status[left[sol.status == INFEASIBLE]] = INFEASIBLE  # strictly outside, uncertified
+        got = np.flatnonzero(sol.status == OPTIMAL)
+        if got.size:
+            g = left[got]
+            t2 = sol.tensions[got].T
+            fp0, fp1 = (S0[:, g] * t2).sum(0), (S1[:, g] * t2).sum(0)
+            st_p, T_p, L_p, I_p = _lp_chunk(S0[:, g], S1[:, g], fp0, fp1, pick(lo, g),
+                                            pick(hi, g), pick(c, g), tol, project=False)
+            g0, g1, scale = _residual(S0[:, g], S1[:, g], f0[g], f1[g],
+                                      np.where(np.isfinite(T_p), T_p, 0.0), sn[:, g])
+            good = (st_p == OPTIMAL) & (np.abs(g0) + np.abs(g1) <= tol * scale)
+            gg = g[good]
+            status[gg] = OPTIMAL
+            T[:, gg] = T_p[:, good]
+            LAM[:, gg] = L_p[:, good]
+            IT[gg] = IT[gg] + I_p[good]
     return status, T, LAM, IT
 
 
@@ -1204,11 +1311,6 @@ def min_norm1(
 
 
 # ============================================================================ min max
-def _force_scale(f0, f1, sn, lo, Dfin):
-    """``|f|_1 + sum_i |s_i|_1 (|t_min_i| + (t_max_i - t_min_i))`` (finite part) [N]."""
-    return np.abs(f0) + np.abs(f1) + (sn * (np.abs(lo) + Dfin)).sum(0)
-
-
 def _tau_cols(S0, S1, f0, f1, lo, hi):
     """Smallest ``tau`` with ``f in S [t_min, min(t_max, tau)]`` and ``d tau / d f``.
 
@@ -1627,7 +1729,7 @@ def _norm2_scalar(s0, s1, f0, f1, lo, hi, r, w2i, tol, start=None):
     def evaluate(l0, l1):
         """z, t, residual g, its size, scale, q and the free-set matrix, in one pass."""
         g0, g1 = f0, f1
-        scale = abs(f0) + abs(f1)
+        scale = _FORCE_FLOOR + abs(f0) + abs(f1)
         q = l0 * f0 + l1 * f1
         h00 = h01 = h11 = 0.0
         z, t = [], []
@@ -1849,7 +1951,7 @@ def _norm1_scalar(s0, s1, f0, f1, lo, hi, c, tol):
     det = s0[j] * s1[k] - s1[j] * s0[k]
     t[j] = (h0 * s1[k] - h1 * s0[k]) / det
     t[k] = (s0[j] * h1 - s1[j] * h0) / det
-    scale = abs(f0) + abs(f1) + sum(a * abs(v) for a, v in zip(sn, t, strict=True))
+    scale = _FORCE_FLOOR + abs(f0) + abs(f1) + sum(a * abs(v) for a, v in zip(sn, t, strict=True))
     btol = tol * scale
     for i in (j, k):
         if not lo[i] - btol <= t[i] <= hi[i] + btol:
