@@ -40,7 +40,7 @@ from .core import (
     register_method,
     warn_ignored,
 )
-from .pinv import pinv_tensions
+from .pinv import pinv_chunk
 
 __all__ = ["bracketing_pair", "null_space_tensions", "pair_tensions", "solve_paper"]
 
@@ -48,34 +48,57 @@ _TWO_PI = 2.0 * np.pi
 _CHUNK = 16384  # poses per chunk: the working set of a chunk stays in L2 cache
 
 
-def _kernel_vector_3(S: np.ndarray) -> np.ndarray:
-    """``n_i = (-1)^(i+1) |S_i|`` (12) for a batch of ``2 x 3`` structure matrices."""
-    def det(a: int, b: int) -> np.ndarray:
-        return S[:, 0, a] * S[:, 1, b] - S[:, 0, b] * S[:, 1, a]
-
-    return np.stack([det(1, 2), -det(0, 2), det(0, 1)], axis=1)
+def _bound_rows(B: np.ndarray, s: int, e: int) -> np.ndarray:
+    """A chunk of an ``(N, n)`` bound array, cable-major ``(n, c)`` (or ``(n, 1)``)."""
+    return B[s][:, None] if B.strides[0] == 0 else B[s:e].T
 
 
 def null_space_tensions(
-    problem: AllocationProblem, tol: float = 1e-12
+    problem: AllocationProblem, tol: float = 1e-12, chunk: int = _CHUNK
 ) -> tuple[np.ndarray, np.ndarray, dict]:
-    """Section 4.2.1 for a batch of 3-cable poses: tensions and integer status codes."""
-    S, f = problem.S, problem.force
-    tp, _ = pinv_tensions(S, f)  # particular solution S^+ F_R of (11)
-    N = _kernel_vector_3(S)
-    sign = np.sign(N[:, :1])
-    Np = N * np.where(sign == 0, 1.0, sign)
-    inside = np.all(Np > tol, axis=1)  # kernel-sign test (11)-(12)
-    Ns = np.where(inside[:, None], Np, 1.0)
-    alpha = ((problem.t_min - tp) / Ns).max(axis=1)
-    T = tp + alpha[:, None] * Ns
-    # the component that set alpha is exactly t_min up to rounding: snap it
-    T = np.maximum(T, problem.t_min)
-    over = np.any(T > problem.t_max, axis=1)
-    status = np.full(T.shape[0], FEASIBLE, dtype=np.int8)
-    status[over] = INFEASIBLE
-    status[~inside] = OUTSIDE
-    return T, status, {"alpha": alpha, "kernel_vector": N}
+    """Section 4.2.1 for a batch of 3-cable poses: tensions and integer status codes.
+
+    Cable-major chunks of ``chunk`` poses: the particular solution ``S^+ F_R`` of (11)
+    (:func:`~cddr_opt.allocation.pinv.pinv_chunk`), the kernel vector (12) from three 2x2
+    determinants, then ``alpha`` and the tensions, all on ``(3, c)`` rows.
+    """
+    S, F, tmin, tmax = problem.S, problem.force, problem.t_min, problem.t_max
+    N = S.shape[0]
+    if S.shape[2] != 3:
+        raise ValueError(f"the null-space method (11)-(12) needs 3 cables, got {S.shape[2]}")
+    T = np.empty((N, 3))
+    kernel = np.empty((N, 3))
+    alpha = np.empty(N)
+    status = np.empty(N, dtype=np.int8)
+    for s in range(0, N, chunk):
+        e = min(s + chunk, N)
+        U = np.ascontiguousarray(S[s:e].transpose(1, 2, 0))  # (2, 3, c)
+        Ux, Uy = U[0], U[1]
+        tp, _ = pinv_chunk(Ux, Uy, F[s:e, 0], F[s:e, 1])  # particular solution S^+ F_R of (11)
+        Nv = np.empty_like(tp)
+        Nv[0] = Ux[1] * Uy[2] - Ux[2] * Uy[1]  # n_i = (-1)^(i+1) |S_i| (12)
+        Nv[1] = Ux[2] * Uy[0] - Ux[0] * Uy[2]
+        Nv[2] = Ux[0] * Uy[1] - Ux[1] * Uy[0]
+        kernel[s:e] = Nv.T
+        sign = np.sign(Nv[0])
+        sign[sign == 0] = 1.0
+        Np = Nv * sign
+        inside = (Np > tol).all(axis=0)  # kernel-sign test (11)-(12)
+        Ns = np.where(inside, Np, 1.0)
+        lo = _bound_rows(tmin, s, e)
+        a = ((lo - tp) / Ns).max(axis=0)
+        Tc = Ns * a
+        Tc += tp
+        # the component that set alpha is exactly t_min up to rounding: snap it
+        np.maximum(Tc, lo, out=Tc)
+        over = (Tc > _bound_rows(tmax, s, e)).any(axis=0)
+        T[s:e] = Tc.T
+        alpha[s:e] = a
+        st = status[s:e]
+        st[...] = FEASIBLE
+        st[over] = INFEASIBLE
+        st[~inside] = OUTSIDE
+    return T, status, {"alpha": alpha, "kernel_vector": kernel}
 
 
 def _bound_take(B: np.ndarray, s: int, e: int, j: np.ndarray, flat: np.ndarray) -> np.ndarray:

@@ -14,23 +14,45 @@ from .core import (
     warn_ignored,
 )
 
-__all__ = ["pinv_tensions", "solve_pinv"]
+__all__ = ["pinv_chunk", "pinv_tensions", "solve_pinv"]
 
 
-def pinv_tensions(S: np.ndarray, force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``S^+ f = S^T (S S^T)^-1 f`` (10) for a batch; also ``det(S S^T)``.
+_CHUNK = 16384  # poses per chunk: the working set of a chunk stays in L2 cache
 
-    Uses the closed-form 2x2 inverse so the whole batch is a few array operations.
-    """
-    a = np.einsum("pj,pj->p", S[:, 0], S[:, 0])
-    b = np.einsum("pj,pj->p", S[:, 0], S[:, 1])
-    c = np.einsum("pj,pj->p", S[:, 1], S[:, 1])
+
+def pinv_chunk(
+    Ux: np.ndarray, Uy: np.ndarray, fx: np.ndarray, fy: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``S^+ f`` (10) in the cable-major layout: rows ``Ux, Uy`` ``(n, c)`` of ``S``, force
+    components ``(c,)``. Returns the tensions ``(n, c)`` and ``det(S S^T)`` ``(c,)``."""
+    a = (Ux * Ux).sum(axis=0)
+    b = (Ux * Uy).sum(axis=0)
+    c = (Uy * Uy).sum(axis=0)
     det = a * c - b * b
     safe = np.where(det > 0, det, 1.0)
-    fx, fy = force[:, 0], force[:, 1]
     lam0 = (c * fx - b * fy) / safe
     lam1 = (a * fy - b * fx) / safe
-    T = S[:, 0] * lam0[:, None] + S[:, 1] * lam1[:, None]
+    T = Ux * lam0
+    T += Uy * lam1
+    return T, det
+
+
+def pinv_tensions(
+    S: np.ndarray, force: np.ndarray, chunk: int = _CHUNK
+) -> tuple[np.ndarray, np.ndarray]:
+    """``S^+ f = S^T (S S^T)^-1 f`` (10) for a batch; also ``det(S S^T)``.
+
+    Uses the closed-form 2x2 inverse on cable-major chunks of ``chunk`` poses, so each chunk is
+    a few contiguous array operations.
+    """
+    N, n = S.shape[0], S.shape[2]
+    T = np.empty((N, n))
+    det = np.empty(N)
+    for s in range(0, N, chunk):
+        e = min(s + chunk, N)
+        U = np.ascontiguousarray(S[s:e].transpose(1, 2, 0))  # (2, n, c)
+        Tc, det[s:e] = pinv_chunk(U[0], U[1], force[s:e, 0], force[s:e, 1])
+        T[s:e] = Tc.T
     return T, det
 
 
