@@ -32,7 +32,7 @@ from cddr_opt import (
     method_info,
     register_method,
 )
-from cddr_opt.allocation import core
+from cddr_opt.allocation import batch, core
 
 CASES = method_cases()
 TRI = CableRobot.paper_triangle()
@@ -55,8 +55,11 @@ def check_valid(robot, alloc, x, f, t_min, t_max, tol=1e-6):
     Tf = T[feas]
     assert np.all(np.isfinite(Tf))
     r = np.einsum("pij,pj->pi", S[feas], Tf) - F[feas]
-    assert np.all(np.abs(r) <= tol * np.maximum(1.0, np.abs(F[feas]).max(axis=1))[:, None])
-    assert np.all(Tf >= lo[feas] - tol) and np.all(Tf <= hi[feas] + tol)
+    # relative to the problem's own force scale (no 1 N floor: tiny problems count too)
+    bmax = np.where(np.isfinite(hi[feas]), hi[feas], lo[feas]).max(axis=1, initial=0.0)
+    scale = (np.abs(F[feas]).sum(axis=1) + np.abs(Tf).sum(axis=1) + bmax)[:, None]
+    assert np.all(np.abs(r) <= tol * scale)
+    assert np.all(Tf >= lo[feas] - tol * scale) and np.all(Tf <= hi[feas] + tol * scale)
     assert np.all(np.isnan(T[~feas]))
     status = np.atleast_1d(np.asarray(alloc.status, dtype=str))
     assert set(status[feas]) <= {"optimal", "feasible"}
@@ -206,7 +209,13 @@ def test_property_valid_or_flagged(n, seed, fx, fy, t_min, t_max):
     S = robot.structure_matrix(x)[None]
     lo = np.full((1, n), t_min)
     hi = np.full((1, n), t_max)
-    feas = feasible_reference(S, np.array([[fx, fy]]), lo, hi)[0]
+    F = np.array([[fx, fy]])
+    feas = feasible_reference(S, F, lo, hi)[0]
+    # HiGHS decides feasibility to ~1e-7 N, the exact kernels to ~1e-10 of the force scale:
+    # forces in between (on the boundary of the feasible set) have no reference answer
+    strict, loose = (bool(batch.feasible(S, F, lo, hi, tol=t)[0]) for t in (1e-12, 1e-6))
+    if strict != loose:
+        return
     for param in CASES:
         case = param.values[0]
         if param.marks or case.per_pose or not applies(case, n, np.isfinite(t_max)):

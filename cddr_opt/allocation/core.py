@@ -415,14 +415,17 @@ def verify_tensions(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Residual ``|S t - f|_2`` [N], bound violation [N], and whether both are within ``tol``.
 
-    The tolerance is relative to the force scale: ``tol * max(1, |f|, max finite bound)``.
+    The tolerance is relative to the problem's own force scale,
+    ``tol * (|f| + sum_i |t_i| + max finite bound)`` [N], with no absolute floor, so that an
+    answer to a micro-newton problem is checked as strictly as one to a kilo-newton problem.
     """
     r = np.einsum("pij,pj->pi", problem.S, tensions) - problem.force
     res = np.hypot(r[:, 0], r[:, 1])
     viol = np.maximum(problem.t_min - tensions, tensions - problem.t_max).max(axis=1)
     viol = np.maximum(viol, 0.0)
     bmax = np.where(np.isfinite(problem.t_max), problem.t_max, problem.t_min).max(axis=1)
-    scale = np.maximum(np.maximum(1.0, np.hypot(problem.force[:, 0], problem.force[:, 1])), bmax)
+    scale = np.hypot(problem.force[:, 0], problem.force[:, 1]) + np.abs(tensions).sum(axis=1)
+    scale += bmax
     ok = (res <= tol * scale) & (viol <= tol * scale)
     return res, viol, ok
 
@@ -517,7 +520,7 @@ def _allocate_fast(
     The same geometry (1), (9), the same scalar kernels as the small-batch paths of
     :func:`~cddr_opt.allocation.batch.min_norm2` / :func:`~cddr_opt.allocation.batch.min_norm1`
     and the same checks as :func:`finalize` (``S t = f`` and the bounds, within
-    ``verify_tol * max(1, |f|, max finite bound)``). Returns None -- the general path then
+    ``verify_tol * (|f| + sum |t_i| + max finite bound)``). Returns None -- the general path then
     runs, with its validation and error messages -- for anything unusual: other input types,
     invalid values, a pose at an anchor, or a pose the scalar kernel leaves to the vectorised
     one (infeasible, degenerate).
@@ -574,7 +577,7 @@ def _allocate_fast(
         r1 += b * v
         viol = max(viol, lo - v, v - hi)
     res = math.hypot(r0, r1)
-    scale = max(1.0, math.hypot(f0, f1), hi if hi - hi == 0.0 else lo)
+    scale = math.hypot(f0, f1) + math.fsum(map(abs, t)) + (hi if hi - hi == 0.0 else lo)
     if not (res <= verify_tol * scale and viol <= verify_tol * scale):
         return None  # never reached for a certified answer; the general path reports it
     return Allocation(np.array(t), True, Status.OPTIMAL, obj, res, viol, method, "batch",
@@ -604,7 +607,7 @@ def finalize(
             lo, hi = problem.t_min[0].tolist(), problem.t_max[0].tolist()
             viol = max(0.0, *(max(a - v, v - b) for a, v, b in zip(lo, t, hi, strict=True)))
             bmax = max(b if b - b == 0.0 else a for a, b in zip(lo, hi, strict=True))
-            scale = max(max(1.0, float(np.hypot(f0, f1))), bmax)
+            scale = float(np.hypot(f0, f1)) + math.fsum(map(abs, t)) + bmax
             feasible = res <= verify_tol * scale and viol <= verify_tol * scale
             if not feasible:
                 code = UNVERIFIED
