@@ -6,7 +6,7 @@ Each method accepts ``solver=``: ``"batch"`` (the exact vectorised kernels of
 * ``qp``: every installed qpsolvers backend (``"osqp"``, ``"clarabel"``, ``"daqp"``, ``"proxqp"``,
   ``"quadprog"``, ``"highs"``, ``"scs"``, ...) and ``"cvxpy"``;
 * ``lp`` and ``linf``: ``"highs"`` (highspy's simplex) and ``"cvxpy"`` (Clarabel);
-* ``cvxpy``: any cvxpy solver (``cvxpy_solver=``, default Clarabel).
+* ``cvxpy``: any solver cvxpy has installed (``solver=``, default Clarabel).
 
 Per-pose backends loop over the poses in Python: they are the references and the baselines
 that the batch kernels are measured against, not the fast path. Their tolerances are set tight
@@ -461,7 +461,7 @@ def _cvxpy_loop(
 def solve_cvxpy(
     problem: AllocationProblem,
     objective: Callable | None = None,
-    cvxpy_solver: str = "CLARABEL",
+    solver: str = "CLARABEL",
     solver_options: dict | None = None,
     **options: Any,
 ) -> MethodOutput:
@@ -473,8 +473,11 @@ def solve_cvxpy(
         ``objective(t) -> cvxpy expression`` with ``t`` the ``cvxpy.Variable(n)`` of tensions,
         e.g. ``lambda t: cp.sum_squares(t) + 0.1 * cp.norm1(t)``. Default: ``cp.sum_squares``.
         It must not create parameters of its own; constants are fine.
-    cvxpy_solver
-        Any solver cvxpy knows (default Clarabel with tight tolerances).
+    solver
+        A solver cvxpy has installed (``cvxpy.installed_solvers()``; default Clarabel with
+        tight tolerances).
+    solver_options
+        Native options for that solver.
     """
     warn_ignored(options, "cvxpy")
     if not backend_installed("cvxpy"):
@@ -485,6 +488,9 @@ def solve_cvxpy(
         objective = cp.sum_squares
     if not callable(objective):
         raise TypeError("objective must be a callable t -> cvxpy expression")
+    if not isinstance(solver, str) or solver.upper() not in cp.installed_solvers():
+        raise ValueError(f"unknown or missing cvxpy solver {solver!r}; installed: "
+                         f"{', '.join(cp.installed_solvers())}")
     T, status, objs = _cvxpy_loop(problem, objective, None, None, None, solver_options,
-                                  cvxpy_solver=cvxpy_solver)
-    return MethodOutput(T, status, objs, f"cvxpy-{cvxpy_solver.lower()}")
+                                  cvxpy_solver=solver.upper())
+    return MethodOutput(T, status, objs, f"cvxpy-{solver.lower()}")
