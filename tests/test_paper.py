@@ -175,8 +175,9 @@ def test_pair_forces_along_cables_and_zero_force():
     np.testing.assert_allclose(T[0], [0, 0, np.sqrt(2), 0], atol=1e-15)
     # t_min with its pull exactly cancelling f: g = 0
     pb = build_problem(SQUARE.anchors, [0.0, 0.0], [0.0, 0.0], 0.3, 1.0)
-    T, status, _ = pair_tensions(pb)
+    T, status, extras = pair_tensions(pb)
     np.testing.assert_array_equal(T[0], 0.3)
+    np.testing.assert_array_equal(extras["pair"], [[0, 1]])  # g = 0: every key ties
     assert status[0] == FEASIBLE
 
 
@@ -330,3 +331,50 @@ def test_allocate_paper_is_verified(robot):
     a = allocate(robot, X, unit_forces(rng, len(X)), "paper", 0.1, 10.0)
     assert np.any(a.feasible)
     assert np.all(a.residual[a.feasible] <= 1e-12)
+
+
+def custom_problem(S, f, t_min=0.0, t_max=np.inf):
+    """An AllocationProblem with hand-made unit pull directions ``S`` (N, 2, n)."""
+    S = np.asarray(S, dtype=float)
+    N, _, n = S.shape
+    f = np.broadcast_to(np.asarray(f, dtype=float), (N, 2))
+    return AllocationProblem(np.zeros((n, 2)), np.zeros((N, 2)), f,
+                             np.full((N, n), t_min), np.full((N, n), t_max), S, np.ones((N, n)))
+
+
+def test_pair_degenerate_directions():
+    """Hand-made directions: parallel cables (ties go to the lower index), all directions within
+    a hair (g opposite: outside their cone), all identical (g along them or not), -0.0 in g."""
+    h = 1.0 / np.sqrt(2.0)
+    # cables 0 and 1 both along +x: the clockwise neighbour of g = (1, 0.5) is cable 0
+    cross = np.array([[[1.0, 1.0, 0.0, -1.0, 0.0], [0.0, 0.0, 1.0, 0.0, -1.0]]])
+    T, status, extras = pair_tensions(custom_problem(cross, [1.0, 0.5]))
+    np.testing.assert_array_equal(extras["pair"], [[0, 2]])
+    np.testing.assert_allclose(T[0], [1.0, 0.0, 0.5, 0.0, 0.0], atol=1e-15)
+    # g = (1, 0) along both parallel cables: cable 0 carries it, k = 1 (counterclockwise offset 0)
+    T, status, extras = pair_tensions(custom_problem(cross, [1.0, 0.0]))
+    np.testing.assert_array_equal(extras["pair"], [[0, 1]])
+    np.testing.assert_allclose(T[0], [1.0, 0, 0, 0, 0], atol=1e-15)
+    assert status[0] == FEASIBLE
+    # f = (2, -0.0) with t_min = 0: a cross product of exactly -0.0 still counts as "along"
+    plus = np.array([[[1.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, -1.0]]])
+    pb = custom_problem(plus, [2.0, -0.0])
+    T, status, extras = pair_tensions(pb)
+    np.testing.assert_array_equal(extras["pair"], ref_pair(pb)[2])
+    np.testing.assert_array_equal(extras["pair"], [[0, 1]])
+    np.testing.assert_allclose(T[0], [2.0, 0, 0, 0], atol=0)
+    # four directions within 3e-13 rad of +x, g along -x: the pair spans 2 pi - 3e-13 > pi
+    ang = np.array([0.0, 1e-13, 2e-13, 3e-13])
+    fan = np.stack([np.cos(ang), np.sin(ang)])[None]
+    for f, expect in (([-1.0, 0.0], INFEASIBLE), ([1.0, 1e-13], FEASIBLE),
+                      ([0.0, 1.0], INFEASIBLE)):
+        pb = custom_problem(fan, f)
+        np.testing.assert_array_equal(pair_tensions(pb)[1], [expect])
+        np.testing.assert_array_equal(ref_pair(pb)[1], [expect])
+    # all four identical: g along them is carried by cable 0, anything else is infeasible
+    same = np.repeat(np.array([[[h], [h]]]), 4, axis=2)
+    T, status, _ = pair_tensions(custom_problem(same, [2 * h, 2 * h]))
+    assert status[0] == FEASIBLE
+    np.testing.assert_allclose(T[0], [2.0, 0, 0, 0], atol=1e-15)
+    assert pair_tensions(custom_problem(same, [h, 2 * h]))[1][0] == INFEASIBLE
+    assert ref_pair(custom_problem(same, [h, 2 * h]))[1][0] == INFEASIBLE

@@ -23,7 +23,13 @@ Why it equals the minimum 1-norm LP (for ``t_max = inf``): the LP dual is
 of the unit vectors ``u_i``. All ``u_i`` lie on the unit circle, so every pair of angular
 neighbours is an edge of that hull and its polar vertex is dual feasible whenever the origin is
 inside the hull (the statics workspace). The bracketing pair is primal feasible by construction,
-so it is optimal. ``tests/test_paper.py`` checks this against HiGHS on the paper's circle task.
+so it is optimal. ``tests/test_paper.py`` checks this against HiGHS on random layouts (and
+``tests/test_allocation.py`` on the paper's circle task).
+
+Implementation: the kernels run on cable-major chunks (``(n, c)`` rows of ``S``) and find the pair
+from cross and dot products with ``g`` (a trig-free pseudo-angle, :func:`_pair_chunk`), which
+orders the directions exactly as their angles do; ``tests/test_paper.py`` compares them with the
+first ``arctan2``/``np.mod`` implementation (same pairs, tensions to rounding, same statuses).
 """
 
 from __future__ import annotations
@@ -131,28 +137,36 @@ def _first_argmax(K: np.ndarray) -> np.ndarray:
 
 
 def _pair_chunk(Ux: np.ndarray, Uy: np.ndarray, gx: np.ndarray, gy: np.ndarray):
-    """Bracketing pair of one chunk from cable-major unit pull directions ``(n, c)``.
+    """Bracketing pair of one chunk from cable-major pull directions ``(n, c)``.
 
     Returns ``(j, k, C, gn)`` with ``C[i] = u_i x g`` and ``gn = |g|``.
 
-    With unit ``u_i`` and ``theta_i`` the clockwise angle from ``g`` to ``u_i`` (in
-    ``[0, 2 pi)``), ``C[i] = |g| sin(theta_i)`` and ``D[i] = u_i . g = |g| cos(theta_i)``, so
-    the key ``|g| + D`` where ``C >= 0`` (``theta in [0, pi]``) and ``-(|g| + D)`` where
-    ``C < 0`` (``theta in (pi, 2 pi)``) is continuous and strictly decreasing in ``theta``:
-    its first argmax is the first argmin of ``theta``, i.e. ``j``. The mirrored key (sign of
-    ``-C``, zero counted as positive) decreases with the counterclockwise angle, and its first
-    argmax among the cables other than ``j`` is ``k``. No trigonometry, no ``mod``, no masked
-    selects: the keys are ``copysign(|g| + D, +-C)`` (``|g| + D >= 0``).
+    With ``theta_i`` the clockwise angle from ``g`` to ``u_i`` (in ``[0, 2 pi)``),
+    ``C[i] = |u_i||g| sin(theta_i)`` and ``D[i] = u_i . g = |u_i||g| cos(theta_i)``. The
+    ratio ``r = D / (|C| + |D|)`` (a trig-free pseudo-angle: ``1`` at ``theta = 0``, ``0`` at
+    ``pi/2``, ``-1`` at ``pi``) decreases strictly with ``theta`` on ``[0, pi]`` and increases on
+    ``[pi, 2 pi]``; the key ``copysign(1 + r, C) - 1`` (``C >= 0``: ``r``; ``C < 0``:
+    ``-2 - r``) is therefore continuous and strictly decreasing in ``theta`` over the whole
+    turn, so its first argmax is the first argmin of ``theta``, i.e. ``j``. The mirrored key
+    (sign of ``-C``, zero counted as positive) decreases with the counterclockwise angle; its
+    first argmax among the cables other than ``j`` is ``k``. Unlike ``cos theta``, ``r`` keeps
+    full resolution near ``theta = 0`` and ``pi`` (angles ~1e-16 rad apart are ordered, as with
+    ``arctan2``), and it does not depend on ``|u_i|`` or ``|g|``. No trigonometry, no ``mod``,
+    no masked selects (``copysign`` instead). For ``g = 0`` every key ties: ``(j, k) = (0, 1)``.
     """
     c = Ux.shape[1]
     C = Ux * gy
     C -= Uy * gx
     C += 0.0  # -0.0 -> +0.0: a direction exactly along g or opposite to it counts as C >= 0
-    A = Ux * gx
-    A += Uy * gy
+    D = Ux * gx
+    D += Uy * gy
     gn = np.sqrt(gx * gx + gy * gy)
-    A += gn  # |g| (1 + cos theta) >= 0 up to rounding; copysign uses its magnitude
-    K = np.copysign(A, C)
+    A = np.abs(C)
+    A += np.abs(D)
+    A += 1e-300  # g = 0: r = 0 for every cable instead of 0 / 0
+    np.divide(D, A, out=A)
+    A += 1.0  # 1 + r in [0, 2]; copysign takes its magnitude
+    K = np.copysign(A, C, out=D)
     j = _first_argmax(K)
     np.subtract(0.0, C, out=K)  # -C with +0.0 for zeros
     Kk = np.copysign(A, K, out=K)
@@ -167,8 +181,7 @@ def bracketing_pair(S: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarra
     ``j`` is the nearest pull direction clockwise of ``g`` (or on it), ``k`` the nearest
     counterclockwise (other than ``j``); ties go to the lower cable index. Returns
     ``(j, k, span)`` where ``span`` is the counterclockwise angle from ``u_j`` to ``u_k``
-    [rad]; ``g`` is in the cone of the pair iff ``span <= pi``. The columns of ``S`` must be
-    unit vectors (as :func:`~cddr_opt.allocation.core.build_problem` makes them).
+    [rad]; ``g`` is in the cone of the pair iff ``span <= pi``.
     """
     S = np.asarray(S, dtype=float)
     g = np.asarray(g, dtype=float)
