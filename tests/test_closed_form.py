@@ -98,9 +98,9 @@ def test_hand_basic_three_cables(tri):
     a = allocate(tri, [0.0, 0.0], [8.0, 0.0], "closed-form", 0.0, 10.0, variant="basic")
     assert a.status == "bounds exceeded" and not a.feasible and np.all(np.isnan(a.tensions))
     np.testing.assert_allclose(a.extras["raw_tensions"][0], want, atol=1e-12)
-    # with t_max = 11 and the reference kept at t_m = 5 (t_mid) the same tensions are valid
+    # with t_max = 11 and the reference kept at t_m = 5 (t_ref) the same tensions are valid
     b = allocate(tri, [0.0, 0.0], [8.0, 0.0], "closed-form", 0.0, 11.0, variant="basic",
-                 t_mid=5.0)
+                 t_ref=5.0)
     assert b.status == "feasible"
     np.testing.assert_allclose(b.tensions, want, atol=1e-12)
     assert b.objective == pytest.approx(np.sum((want - 5.0) ** 2))
@@ -290,20 +290,20 @@ def test_status_agrees_with_lp_feasibility(batches):
     assert total["improved_ok"] >= 0.9 * total["lp_ok"]  # measured: see the report
 
 
-def test_unbounded_needs_t_mid():
+def test_unbounded_needs_t_ref():
     robot = CableRobot.paper_square()
     rng = np.random.default_rng(11)
     X = rng.uniform(-0.25, 0.25, size=(50, 2))
     F = rng.normal(scale=10.0, size=(50, 2))
-    with pytest.raises(ValueError, match="t_mid"):
+    with pytest.raises(ValueError, match="t_ref"):
         allocate(robot, X, F, "closed-form", 0.0, np.inf)
-    a = allocate(robot, X, F, "closed-form", 1.0, np.inf, t_mid=8.0)
+    a = allocate(robot, X, F, "closed-form", 1.0, np.inf, t_ref=8.0)
     assert_valid(robot, X, F, 1.0, np.inf, a)
     assert a.feasible.sum() > 25
-    np.testing.assert_allclose(a.extras["t_mid"], 8.0)
-    b = allocate(robot, X, F, "closed-form", 1.0, np.inf, t_mid=8.0, variant="basic")
+    np.testing.assert_allclose(a.extras["t_ref"], 8.0)
+    b = allocate(robot, X, F, "closed-form", 1.0, np.inf, t_ref=8.0, variant="basic")
     S = robot.structure_matrix(X)
-    # basic with t_mid: t = t_m + S^+ (f - S t_m), checked against numpy's pinv
+    # basic with t_ref: t = t_m + S^+ (f - S t_m), checked against numpy's pinv
     want = 8.0 + np.einsum("pij,pj->pi", np.linalg.pinv(S),
                            F - np.einsum("pij,pj->pi", S, np.full((50, 4), 8.0)))
     np.testing.assert_allclose(b.extras["raw_tensions"], want, atol=1e-12)
@@ -326,7 +326,7 @@ def test_property_valid_or_flagged(seed, n, variant, unbounded):
     X, F, lo, hi = draw(rng, robot, 4, unbounded=unbounded)
     if len(X) == 0:
         return
-    opts = {"t_mid": lo + 10.0} if unbounded else {}
+    opts = {"t_ref": lo + 10.0} if unbounded else {}
     a = allocate(robot, X, F, "closed-form", lo, hi, variant=variant, **opts)
     assert_valid(robot, X, F, lo, hi, a)
     feas = feasible_reference(robot.structure_matrix(X), F, lo, hi)
@@ -341,13 +341,13 @@ def test_bad_input():
     with pytest.raises(ValueError, match="unknown closed-form variant"):
         allocate(robot, c, [1.0, 0.0], "closed-form", 0.0, 10.0, variant="fancy")
     with pytest.raises(ValueError, match="within"):
-        allocate(robot, c, [1.0, 0.0], "closed-form", 0.0, 10.0, t_mid=11.0)
+        allocate(robot, c, [1.0, 0.0], "closed-form", 0.0, 10.0, t_ref=11.0)
     with pytest.raises(ValueError, match="shape"):
-        allocate(robot, c, [1.0, 0.0], "closed-form", 0.0, 10.0, t_mid=[1.0, 2.0])
+        allocate(robot, c, [1.0, 0.0], "closed-form", 0.0, 10.0, t_ref=[1.0, 2.0])
     with pytest.raises(ValueError, match="finite"):
-        allocate(robot, c, [1.0, 0.0], "closed-form", 0.0, 10.0, t_mid=np.nan)
-    with pytest.raises(TypeError, match="t_mid"):
-        allocate(robot, c, [1.0, 0.0], "closed-form", 0.0, 10.0, t_mid="5")
+        allocate(robot, c, [1.0, 0.0], "closed-form", 0.0, 10.0, t_ref=np.nan)
+    with pytest.raises(TypeError, match="t_ref"):
+        allocate(robot, c, [1.0, 0.0], "closed-form", 0.0, 10.0, t_ref="5")
     with pytest.raises(ValueError, match="variant"):
         closed_form_tensions(np.zeros((1, 2, 4)), np.zeros((1, 2)), np.zeros((1, 4)),
                              np.ones((1, 4)), np.zeros((1, 4)), "other")

@@ -34,8 +34,8 @@ possible to a reference tension ``t_m`` (the middle of the admissible range):
 
 Unbounded ``t_max``. The reference ``t_m = (t_min + t_max)/2`` needs finite upper bounds. With an
 infinite ``t_max`` the method raises a ValueError unless the caller gives the reference
-explicitly as ``t_mid=`` (a scalar, ``(n,)`` or ``(N, n)`` array within the bounds), e.g. the
-"desired" tension level of the application. ``t_mid`` may also replace the midpoint when all
+explicitly as ``t_ref=`` (a scalar, ``(n,)`` or ``(N, n)`` array within the bounds), e.g. the
+"desired" tension level of the application. ``t_ref`` may also replace the midpoint when all
 bounds are finite.
 
 Infeasible or just a failure? When the method fails, the pose is labelled ``infeasible`` only if
@@ -86,39 +86,39 @@ def _problem_scale(force: np.ndarray, t_min: np.ndarray, t_max: np.ndarray) -> n
 
 
 def reference_tension(
-    t_min: np.ndarray, t_max: np.ndarray, t_mid: object = None
+    t_min: np.ndarray, t_max: np.ndarray, t_ref: object = None
 ) -> np.ndarray:
     """The reference tension ``t_m`` [N], shape ``(N, n)``, of the closed-form method.
 
-    ``t_mid=None`` gives the midpoint ``(t_min + t_max) / 2`` (Pott et al. 2009), which needs
-    every ``t_max`` finite; otherwise ``t_mid`` (scalar, ``(n,)`` or ``(N, n)``) must be finite
+    ``t_ref=None`` gives the midpoint ``(t_min + t_max) / 2`` (Pott et al. 2009), which needs
+    every ``t_max`` finite; otherwise ``t_ref`` (scalar, ``(n,)`` or ``(N, n)``) must be finite
     and within ``[t_min, t_max]``.
     """
     N, n = t_min.shape
-    if t_mid is None:
+    if t_ref is None:
         if not np.all(np.isfinite(t_max)):
             raise ValueError(
                 "the closed-form method uses the middle tension t_m = (t_min + t_max)/2, which "
                 "needs a finite t_max for every cable; pass t_max=..., or give the reference "
-                "tension explicitly with t_mid=... [N]"
+                "tension explicitly with t_ref=... [N]"
             )
         return 0.5 * (t_min + t_max)
-    if isinstance(t_mid, (str, bytes)):
-        raise TypeError("t_mid must be a number or an array of numbers [N]")
+    if isinstance(t_ref, (str, bytes)):
+        raise TypeError("t_ref must be a number or an array of numbers [N]")
     try:
-        arr = np.asarray(t_mid, dtype=float)
+        arr = np.asarray(t_ref, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError("t_mid must be a number or an array of numbers [N]") from None
+        raise TypeError("t_ref must be a number or an array of numbers [N]") from None
     if arr.ndim == 0 or arr.shape in ((n,), (1, n), (N, n)):
         arr = np.broadcast_to(arr, (N, n))
     else:
-        raise ValueError(f"t_mid must be a scalar, shape ({n},) or ({N}, {n}); got {arr.shape}")
+        raise ValueError(f"t_ref must be a scalar, shape ({n},) or ({N}, {n}); got {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise ValueError("t_mid must be finite")
+        raise ValueError("t_ref must be finite")
     if np.any(arr < t_min) or np.any(arr > t_max):
         p, i = np.argwhere((arr < t_min) | (arr > t_max))[0]
         raise ValueError(
-            f"t_mid must lie within [t_min, t_max]; cable {i + 1}: t_mid = {arr[p, i]:g} N is "
+            f"t_ref must lie within [t_min, t_max]; cable {i + 1}: t_ref = {arr[p, i]:g} N is "
             f"outside [{t_min[p, i]:g}, {t_max[p, i]:g}] N"
         )
     return np.array(arr, dtype=float)
@@ -242,7 +242,7 @@ def closed_form_tensions(
 def solve_closed_form(
     problem: AllocationProblem,
     variant: str = "improved",
-    t_mid: object = None,
+    t_ref: object = None,
     **options,
 ) -> MethodOutput:
     """The closed-form method, vectorised over the batch.
@@ -253,7 +253,7 @@ def solve_closed_form(
         The batch (any number of cables ``n >= 2``).
     variant : {"improved", "basic"}
         ``"improved"`` (Pott 2014, default) or ``"basic"`` (Pott et al. 2009).
-    t_mid : float or array_like, optional
+    t_ref : float or array_like, optional
         The reference tension ``t_m`` [N]; default ``(t_min + t_max)/2``. Required when some
         ``t_max`` is infinite (a ValueError otherwise).
 
@@ -263,20 +263,20 @@ def solve_closed_form(
         Status ``feasible`` where the answer respects the bounds, ``infeasible`` where no
         tensions can (the force is outside the available force set), ``bounds exceeded``
         where the method failed although feasible tensions exist. The objective is
-        ``||t - t_m||_2^2`` [N^2]. ``extras``: ``t_mid``, ``variant``, ``iterations``, ``fixed``,
+        ``||t - t_m||_2^2`` [N^2]. ``extras``: ``t_ref``, ``variant``, ``iterations``, ``fixed``,
         and ``raw_tensions`` (the last, possibly bound-breaking,
         answer of every pose).
     """
     warn_ignored(options, "closed-form")
     if not isinstance(variant, str) or variant not in VARIANTS:
         raise ValueError(f"unknown closed-form variant {variant!r}; use 'improved' or 'basic'")
-    t_ref = reference_tension(problem.t_min, problem.t_max, t_mid)
+    t_ref = reference_tension(problem.t_min, problem.t_max, t_ref)
     T, status, extras = closed_form_tensions(
         problem.S, problem.force, problem.t_min, problem.t_max, t_ref, variant
     )
     d = T - t_ref
     obj = np.einsum("pj,pj->p", d, d)
-    extras.update({"t_mid": t_ref, "variant": variant, "raw_tensions": T.copy()})
+    extras.update({"t_ref": t_ref, "variant": variant, "raw_tensions": T.copy()})
     out_T = np.where((status == FEASIBLE)[:, None], T, np.nan)
     obj = np.where(status == FEASIBLE, obj, np.nan)
     return MethodOutput(out_T, status, obj, "numpy", extras)
