@@ -16,6 +16,7 @@ import pytest
 from problems import feasible_reference, lp_reference, random_layout, random_problems
 
 from cddr_opt import CableRobot, allocate
+from cddr_opt.allocation.batch import feasible as batch_feasible
 from cddr_opt.allocation.core import (
     BOUNDS_EXCEEDED,
     FEASIBLE,
@@ -68,6 +69,13 @@ def ref_pair(pb: AllocationProblem):
     status = np.full(N, FEASIBLE, dtype=np.int8)
     status[np.any(T > pb.t_max, axis=1)] = BOUNDS_EXCEEDED
     status[~((span <= np.pi + 1e-12) | zero_g)] = INFEASIBLE
+    # an opposite (collinear) pair brackets g only when g lies along u_j
+    cross = a[:, 0] * g[:, 1] - a[:, 1] * g[:, 0]
+    on_j = (np.abs(cross) <= 1e-12 * gn) & (np.einsum("pi,pi->p", a, g) > 0)
+    status[along & ~zero_g & ~on_j] = INFEASIBLE
+    # t_max broken: "infeasible" where no tensions exist at all (exact test)
+    over = status == BOUNDS_EXCEEDED
+    status[over & ~batch_feasible(pb.S, pb.force, pb.t_min, pb.t_max)] = INFEASIBLE
     return T, status, np.stack([j, k], axis=1)
 
 
@@ -87,7 +95,8 @@ def ref_null_space(pb: AllocationProblem, tol: float = 1e-12):
     alpha = ((pb.t_min - tp) / Ns).max(axis=1)
     T = np.maximum(tp + alpha[:, None] * Ns, pb.t_min)
     status = np.full(T.shape[0], FEASIBLE, dtype=np.int8)
-    status[np.any(T > pb.t_max, axis=1)] = INFEASIBLE
+    status[np.any(T > pb.t_max + 1e-12 * (1.0 + pb.t_max), axis=1)] = INFEASIBLE
+    T = np.minimum(T, pb.t_max)
     status[~inside] = OUTSIDE
     return T, status, N
 
@@ -119,7 +128,9 @@ def test_pair_matches_reference_on_the_benchmark_workload():
     N = 40_000
     pb = build_problem(SQUARE.anchors, square_poses(rng, N), unit_forces(rng, N), 0.1, 10.0)
     T, status = assert_same_pair(pb)
-    assert 0 < np.count_nonzero(status == BOUNDS_EXCEEDED) < N  # near the sides
+    # near the sides t_max = 10 N is not enough: here every such pose is truly infeasible
+    assert 0 < np.count_nonzero(status == INFEASIBLE) < N
+    assert np.count_nonzero(status == BOUNDS_EXCEEDED) == 0
     assert np.count_nonzero(status == FEASIBLE) > 0.9 * N
     for chunk in (1, 7, 1000, 16384, 10**6):
         T2, status2, _ = pair_tensions(pb, chunk=chunk)
@@ -199,7 +210,8 @@ def test_pair_hand_cases_at_the_centre():
     pb = build_problem(SQUARE.anchors, [0.0, 0.0], [0.0, 1.0], 0.1, 0.5)
     T, status, _ = pair_tensions(pb)
     np.testing.assert_allclose(T[0], [0.1, 0.1, 0.1 + h, 0.1 + h], atol=1e-15)
-    assert status[0] == BOUNDS_EXCEEDED
+    # and no tensions in [0.1, 0.5] exist: t3 + t4 - t1 - t2 = sqrt(2) needs more than 1 - 0.2
+    assert status[0] == INFEASIBLE
 
 
 def test_pair_outside_the_workspace_is_infeasible_exactly_when_the_lp_is():
@@ -378,3 +390,45 @@ def test_pair_degenerate_directions():
     np.testing.assert_allclose(T[0], [2.0, 0, 0, 0], atol=1e-15)
     assert pair_tensions(custom_problem(same, [h, 2 * h]))[1][0] == INFEASIBLE
     assert ref_pair(custom_problem(same, [h, 2 * h]))[1][0] == INFEASIBLE
+
+
+def test_null_space_exactly_tight_bounds_are_feasible():
+    """t_min = t_max = 1 at the triangle's centroid with f = 0: t = (1, 1, 1) is the only
+    answer; rounding must not turn the bound met exactly into 'infeasible' (review M2)."""
+    tri = CableRobot.paper_triangle()
+    a = allocate(tri, [0.0, 0.0], [0.0, 0.0], "paper", 1.0, 1.0)
+    assert a.feasible
+    np.testing.assert_allclose(a.tensions, [1.0, 1.0, 1.0], atol=1e-12)
+    rng = np.random.default_rng(7)
+    X = rng.uniform(-0.15, 0.15, (300, 2))
+    T0 = rng.uniform(0.5, 2.0, (300, 3))
+    F = np.einsum("pij,pj->pi", tri.structure_matrix(X), T0)
+    b = allocate(tri, X, F, "paper", T0, T0)
+    assert np.all(b.feasible)
+    np.testing.assert_allclose(b.tensions, T0, atol=1e-9)
+
+
+def test_pair_on_an_edge_with_an_outward_force_is_infeasible():
+    """On the square's bottom edge the pull directions of cables 1 and 2 are opposite; a force
+    pointing out of the square is impossible: 'infeasible', not 'verification failed' (M3)."""
+    sq = CableRobot.paper_square()
+    mid = 0.5 * (sq.anchors[0] + sq.anchors[1])
+    a = allocate(sq, mid, [0.0, -1.0], "paper")
+    assert a.status == "infeasible"
+    b = allocate(sq, mid, [0.0, 1.0], "paper")
+    assert b.feasible
+
+
+def test_pair_bounds_exceeded_only_when_tensions_exist():
+    """Where the pair's answer breaks t_max the status is 'infeasible' if the LP finds no
+    tensions at all, and 'bounds exceeded' otherwise."""
+    sq = CableRobot.paper_square()
+    rng = np.random.default_rng(11)
+    X = rng.uniform(-0.3, 0.3, (400, 2))
+    F = rng.normal(size=(400, 2)) * 3.0
+    a = allocate(sq, X, F, "paper", 0.1, 2.0)
+    lp = allocate(sq, X, F, "lp", 0.1, 2.0)
+    status = np.asarray(a.status)
+    assert np.all(lp.feasible[status == "bounds exceeded"])
+    assert not np.any(lp.feasible[status == "infeasible"])
+    assert (status == "bounds exceeded").any() and (status == "infeasible").any()

@@ -97,7 +97,11 @@ def null_space_tensions(
         Tc += tp
         # the component that set alpha is exactly t_min up to rounding: snap it
         np.maximum(Tc, lo, out=Tc)
-        over = (Tc > _bound_rows(tmax, s, e)).any(axis=0)
+        # a bound met exactly (t_min = t_max, or t_max at the optimum) must not read as
+        # exceeded because of rounding: allow 1e-12 relative, then snap
+        hi = _bound_rows(tmax, s, e)
+        over = (Tc > hi + 1e-12 * (1.0 + np.abs(hi))).any(axis=0)
+        np.minimum(Tc, hi, out=Tc)
         T[s:e] = Tc.T
         alpha[s:e] = a
         st = status[s:e]
@@ -263,12 +267,26 @@ def pair_tensions(
             if deg.any():  # u_j == u_k: in the cone only if g is along them
                 r = np.flatnonzero(deg & (dot > 0.0))
                 ok[r] |= (cj[r] == 0.0) & (ax[r] * gx[r] + ay[r] * gy[r] > 0.0)
+            # a collinear (opposite) pair brackets g only if g lies along u_j itself
+            if fix.any():
+                r = np.flatnonzero(along & ~zero_g)
+                cross = ax[r] * gy[r] - ay[r] * gx[r]
+                on_j = (np.abs(cross) <= 1e-12 * gn[r]) & (ax[r] * gx[r] + ay[r] * gy[r] > 0.0)
+                ok[r] &= on_j
             st = status[s:e]
             st[...] = FEASIBLE
             st[over] = BOUNDS_EXCEEDED
             st[~ok] = INFEASIBLE
             pair[s:e, 0] = j
             pair[s:e, 1] = k
+    # the pair's answer breaks t_max: say "infeasible" where no tensions exist at all (exact
+    # zonotope test, only on these rows), "bounds exceeded" where another allocation may work
+    over = np.flatnonzero(status == BOUNDS_EXCEEDED)
+    if over.size:
+        from .batch import feasible
+
+        exists = feasible(S[over], F[over], tmin[over], tmax[over])
+        status[over[~exists]] = INFEASIBLE
     return T, status, {"pair": pair}
 
 

@@ -67,6 +67,10 @@ def pinv_tensions(
 def solve_pinv(problem: AllocationProblem, **options) -> MethodOutput:
     """Baseline: feasible where ``S^+ f`` happens to satisfy the bounds, else bounds exceeded.
 
+    ``bounds exceeded`` says only that the pseudoinverse answer breaks a bound; whether other
+    tensions exist is not checked here (that would cost more than the method): use ``lp`` or
+    :func:`cddr_opt.allocation.batch.feasible` for the exact answer.
+
     The raw (possibly negative) tensions are kept in ``extras["raw_tensions"]``.
     """
     warn_ignored(options, "pinv")
