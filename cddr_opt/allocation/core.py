@@ -320,24 +320,49 @@ get_method = method_info
 
 
 # ---------------------------------------------------------------------------- problem
+#: Poses per block in the geometry and the output checks of a batch: the block's ``S``
+#: (``CHUNK * 2 * n`` floats, 512 KB for n = 4) and its temporaries stay in cache between passes.
+CHUNK = 8192
+
+
 def _as_bounds(value: object, N: int, n: int, name: str, allow_inf: bool) -> np.ndarray:
+    """A validated bound as the documented ``(N, n)`` (read-only broadcast) view."""
+    return _bounds_and_base(value, N, n, name, allow_inf)[0]
+
+
+def _bounds_and_base(
+    value: object, N: int, n: int, name: str, allow_inf: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """A bound as the documented ``(N, n)`` (read-only broadcast) view, and its base: the value
+    as given, ``(1, n)`` when it is a scalar, ``(n,)`` or ``(1, n)`` (every check then runs on
+    ``n`` numbers instead of ``N n``), else the ``(N, n)`` array itself."""
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise TypeError(f"{name} must be a number or an array of numbers") from None
-    if arr.ndim == 0 or arr.shape == (n,) or arr.shape == (N, n) or arr.shape == (1, n):
-        arr = np.broadcast_to(arr, (N, n))
+    if arr.ndim == 0 or arr.shape == (n,) or arr.shape == (1, n):
+        base = np.broadcast_to(arr, (1, n))
+    elif arr.shape == (N, n):
+        base = arr
     else:
         raise ValueError(f"{name} must be a scalar, shape ({n},) or ({N}, {n}); got {arr.shape}")
-    if np.any(np.isnan(arr)):
+    if np.isnan(base).any():
         raise ValueError(f"{name} contains NaN")
     if allow_inf:
-        if np.any(arr == -np.inf):
+        if (base == -np.inf).any():
             raise ValueError(f"{name} cannot be -inf")
-    elif not np.all(np.isfinite(arr)):
+    elif not np.isfinite(base).all():
         raise ValueError(f"{name} must be finite")
-    if np.any(arr < 0):
-        raise ValueError(f"{name} must be non-negative: cables can only pull (got {arr.min():g})")
+    if (base < 0).any():
+        raise ValueError(f"{name} must be non-negative: cables can only pull (got {base.min():g})")
+    return np.broadcast_to(base, (N, n)), base
+
+
+def _row_base(arr: np.ndarray) -> np.ndarray:
+    """``arr`` ``(N, n)`` as ``(1, n)`` if it is one row broadcast to every pose (a stride-0
+    view, as :func:`build_problem` makes for scalar and ``(n,)`` bounds), else ``arr``."""
+    if arr.ndim == 2 and arr.shape[0] > 1 and arr.strides[0] == 0:
+        return arr[:1]
     return arr
 
 
@@ -391,22 +416,34 @@ def build_problem(
         F = np.broadcast_to(F, (N, 2))
     if not np.all(np.isfinite(F)):
         raise ValueError("force must be finite, got NaN or infinity")
-    tmin = _as_bounds(t_min, N, n, "t_min", allow_inf=False)
-    tmax = _as_bounds(t_max, N, n, "t_max", allow_inf=True)
-    if np.any(tmin > tmax):
-        p, i = np.argwhere(tmin > tmax)[0]
+    tmin, lo = _bounds_and_base(t_min, N, n, "t_min", allow_inf=False)
+    tmax, hi = _bounds_and_base(t_max, N, n, "t_max", allow_inf=True)
+    # on the bases: (1, n) against (1, n) for shared bounds; the first offending row and cable
+    # of the (N, n) comparison are the same
+    if N and (lo > hi).any():
+        p, i = np.argwhere(lo > hi)[0]
         raise ValueError(
             f"t_min > t_max for cable {i + 1}: {tmin[p, i]:g} N > {tmax[p, i]:g} N"
         )
-    d = X[:, None, :] - anchors[None, :, :]
-    L = np.hypot(d[..., 0], d[..., 1])
-    scale = float(np.max(np.abs(anchors))) or 1.0
-    if np.any(L <= 1e-12 * scale):
-        p, i = np.argwhere(L <= 1e-12 * scale)[0]
-        raise SingularPoseError(
-            f"pose {X[p].tolist()} is at anchor {i + 1}: cable {i + 1} has no direction"
-        )
-    S = -(d / L[..., None]).transpose(0, 2, 1)
+    # S (9) in one contiguous (N, 2, n) array, block by block: the unit vectors from the pose to
+    # the anchors, (a_i - x) / l_i, which is -(x - a_i) / l_i of the definition bit for bit.
+    S = np.empty((N, 2, n))
+    L = np.empty((N, n))
+    ax, ay = anchors[:, 0], anchors[:, 1]
+    tiny = 1e-12 * (float(np.max(np.abs(anchors))) or 1.0)
+    for i0 in range(0, N, CHUNK):
+        i1 = min(i0 + CHUNK, N)
+        Sx, Sy, Lc = S[i0:i1, 0, :], S[i0:i1, 1, :], L[i0:i1]
+        np.subtract(ax, X[i0:i1, 0:1], out=Sx)
+        np.subtract(ay, X[i0:i1, 1:2], out=Sy)
+        np.hypot(Sx, Sy, out=Lc)
+        if Lc.min() <= tiny:
+            p, i = np.argwhere(Lc <= tiny)[0]
+            raise SingularPoseError(
+                f"pose {X[i0 + p].tolist()} is at anchor {i + 1}: cable {i + 1} has no direction"
+            )
+        np.divide(Sx, Lc, out=Sx)
+        np.divide(Sy, Lc, out=Sy)
     return AllocationProblem(anchors, X, F, tmin, tmax, S, L, single)
 
 
@@ -418,16 +455,68 @@ def verify_tensions(
     The tolerance is relative to the problem's own force scale,
     ``tol * (|f| + sum_i |t_i| + max finite bound)`` [N], with no absolute floor, so that an
     answer to a micro-newton problem is checked as strictly as one to a kilo-newton problem.
+    A row with a NaN or infinite tension (or ``sum_i |t_i|`` overflowing) is never within
+    ``tol``.
     """
-    r = np.einsum("pij,pj->pi", problem.S, tensions) - problem.force
-    res = np.hypot(r[:, 0], r[:, 1])
-    viol = np.maximum(problem.t_min - tensions, tensions - problem.t_max).max(axis=1)
-    viol = np.maximum(viol, 0.0)
-    bmax = np.where(np.isfinite(problem.t_max), problem.t_max, problem.t_min).max(axis=1)
-    scale = np.hypot(problem.force[:, 0], problem.force[:, 1]) + np.abs(tensions).sum(axis=1)
-    scale += bmax
-    ok = (res <= tol * scale) & (viol <= tol * scale)
+    T = np.asarray(tensions, dtype=float)
+    N, n = problem.n_poses, problem.n_cables
+    if T.shape != (N, n):
+        raise ValueError(f"tensions must have shape ({N}, {n}), got {T.shape}")
+    res, viol = np.empty(N), np.empty(N)
+    ok = np.empty(N, dtype=bool)
+    lo_all, hi_all = _row_base(problem.t_min), _row_base(problem.t_max)
+    shared = lo_all.shape[0] == 1 and hi_all.shape[0] == 1 and N > 1
+    if shared:  # the largest finite bound of each pose, once
+        bmax = np.where(np.isfinite(hi_all), hi_all, lo_all).max(axis=1)
+    S, F = problem.S, problem.force
+    with np.errstate(invalid="ignore", over="ignore"):  # NaN/inf rows fail the test below
+        for i0 in range(0, N, CHUNK):
+            i1 = min(i0 + CHUNK, N)
+            if shared:
+                lo, hi, bm = lo_all, hi_all, bmax
+            else:
+                lo, hi = np.broadcast_to(lo_all, (N, n))[i0:i1], \
+                    np.broadcast_to(hi_all, (N, n))[i0:i1]
+                bm = np.where(np.isfinite(hi), hi, lo).max(axis=1)
+            _check_block(S[i0:i1], T[i0:i1], F[i0:i1], lo, hi, bm, tol,
+                         res[i0:i1], viol[i0:i1], ok[i0:i1])
     return res, viol, ok
+
+
+def _check_block(S, T, F, lo, hi, bmax, tol, res, viol, ok) -> None:
+    """:func:`verify_tensions` on one block of poses, one cable column at a time (no
+    ``(m, n)`` temporaries); writes ``res``, ``viol`` and ``ok`` in place."""
+    n = T.shape[1]
+    Sx, Sy = S[:, 0, :], S[:, 1, :]
+    tmp = np.empty(T.shape[0])
+    t = T[:, 0]
+    r0, r1, asum = Sx[:, 0] * t, Sy[:, 0] * t, np.abs(t)
+    np.subtract(lo[:, 0], t, out=viol)
+    np.subtract(t, hi[:, 0], out=tmp)
+    np.maximum(viol, tmp, out=viol)
+    for j in range(1, n):
+        t = T[:, j]
+        np.multiply(Sx[:, j], t, out=tmp)
+        r0 += tmp
+        np.multiply(Sy[:, j], t, out=tmp)
+        r1 += tmp
+        np.abs(t, out=tmp)
+        asum += tmp
+        np.subtract(lo[:, j], t, out=tmp)
+        np.maximum(viol, tmp, out=viol)
+        np.subtract(t, hi[:, j], out=tmp)
+        np.maximum(viol, tmp, out=viol)
+    np.maximum(viol, 0.0, out=viol)
+    r0 -= F[:, 0]
+    r1 -= F[:, 1]
+    np.hypot(r0, r1, out=res)
+    np.isfinite(asum, out=ok)  # every tension finite
+    np.hypot(F[:, 0], F[:, 1], out=tmp)
+    tmp += asum
+    tmp += bmax
+    tmp *= tol  # the allowed error [N]
+    ok &= res <= tmp
+    ok &= viol <= tmp
 
 
 def allocate(
@@ -621,23 +710,19 @@ def finalize(
     T = np.array(out.tensions, dtype=float, copy=True)
     status = np.array(out.status, dtype=np.int8, copy=True)
     obj = np.array(out.objective, dtype=float, copy=True)
-    claimed = np.isin(status, _FEASIBLE_CODES)
-    finite = np.all(np.isfinite(T), axis=1)
-    res, viol, ok = verify_tensions(problem, np.where(finite[:, None], T, 0.0), verify_tol)
-    bad = claimed & ~(ok & finite)
+    claimed = status == OPTIMAL
+    claimed |= status == FEASIBLE
+    res, viol, ok = verify_tensions(problem, T, verify_tol)  # ok: finite and within tol
+    bad = claimed & ~ok
     status[bad] = UNVERIFIED
-    feasible = claimed & ~bad
-    T[~feasible] = np.nan
-    obj[~feasible] = np.nan
-    res = np.where(feasible, res, np.nan)
-    viol = np.where(feasible, viol, np.nan)
-    names = _STATUS_NAMES[status]
-    if problem.single:
-        return Allocation(T[0], bool(feasible[0]), STATUSES[status[0]], float(obj[0]),
-                          float(res[0]), float(viol[0]), method, out.backend, elapsed,
-                          dict(out.extras))
-    return Allocation(T, feasible, names, obj, res, viol, method, out.backend, elapsed,
-                      dict(out.extras))
+    feasible = claimed & ok
+    drop = ~feasible
+    T[drop] = np.nan
+    obj[drop] = np.nan
+    res[drop] = np.nan
+    viol[drop] = np.nan
+    return Allocation(T, feasible, _STATUS_NAMES.take(status), obj, res, viol, method,
+                      out.backend, elapsed, dict(out.extras))
 
 
 def warn_ignored(options: dict, method: str) -> None:
