@@ -210,10 +210,16 @@ def test_property_valid_or_flagged(n, seed, fx, fy, t_min, t_max):
     lo = np.full((1, n), t_min)
     hi = np.full((1, n), t_max)
     F = np.array([[fx, fy]])
-    feas = feasible_reference(S, F, lo, hi)[0]
-    # HiGHS decides feasibility to ~1e-7 N, the exact kernels to ~1e-10 of the force scale:
+    # S t = f with bounds is homogeneous in (f, t): decide on the problem normalised to unit
+    # scale (HiGHS's absolute tolerance of ~1e-7 N would call any tiny force feasible)
+    scale = max(abs(fx), abs(fy), t_min, t_max if np.isfinite(t_max) else 0.0)
+    if scale == 0.0:
+        return
+    feas = feasible_reference(S, F / scale, lo / scale, hi / scale)[0]
+    # HiGHS decides feasibility to ~1e-7, the exact kernels to ~1e-10 of the force scale:
     # forces in between (on the boundary of the feasible set) have no reference answer
-    strict, loose = (bool(batch.feasible(S, F, lo, hi, tol=t)[0]) for t in (1e-12, 1e-6))
+    strict, loose = (bool(batch.feasible(S, F / scale, lo / scale, hi / scale, tol=t)[0])
+                     for t in (1e-12, 1e-6))
     if strict != loose:
         return
     for param in CASES:
@@ -376,3 +382,18 @@ def test_shared_bounds_with_fallback_poses(case: Case):
         assert not np.any(a.feasible & ~feas)
         if case.objective is not None:
             np.testing.assert_array_equal(a.feasible, feas)
+
+
+@pytest.mark.parametrize("k", [1e-100, 1e-9, 1e6])
+@pytest.mark.parametrize("case", CASES)
+def test_scale_invariance(case: Case, k: float):
+    """S t = f with bounds is homogeneous: scaling f and the bounds by k scales the answer and
+    keeps the status, from 1e-100 N to 1e6 N (no tolerance may hide an absolute 1 N floor)."""
+    if not applies(case, 4, True) or case.per_pose:
+        pytest.skip("method does not apply / per-pose solvers have absolute tolerances")
+    rng = np.random.default_rng(5)
+    X, F, lo, hi = random_problems(rng, SQUARE, 40)
+    a = run(case, SQUARE, X, F, lo, hi)
+    b = run(case, SQUARE, X, k * F, k * lo, k * hi)
+    np.testing.assert_array_equal(np.asarray(b.status), np.asarray(a.status))
+    np.testing.assert_allclose(b.tensions / k, a.tensions, rtol=1e-7, atol=1e-9)

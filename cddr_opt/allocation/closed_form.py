@@ -51,7 +51,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .batch import feasible
 from .core import (
     BOUNDS_EXCEEDED,
     FEASIBLE,
@@ -61,6 +60,7 @@ from .core import (
     register_method,
     warn_ignored,
 )
+from .scaling import feasible
 
 __all__ = [
     "VARIANTS",
@@ -80,9 +80,11 @@ _RANK_TOL = 1e-12
 
 
 def _problem_scale(force: np.ndarray, t_min: np.ndarray, t_max: np.ndarray) -> np.ndarray:
-    """``max(1, |f|, largest finite bound)`` per pose [N], the scale of the tolerances."""
+    """``max(|f|, largest finite bound)`` per pose [N] (1 if both are 0), the tolerances' scale."""
     bmax = np.where(np.isfinite(t_max), t_max, t_min).max(axis=1)
-    return np.maximum(np.maximum(1.0, np.hypot(force[:, 0], force[:, 1])), bmax)
+    # relative to the problem's own scale (no 1 N floor: S t = f is homogeneous in (f, t))
+    scale = np.maximum(np.hypot(force[:, 0], force[:, 1]), bmax)
+    return np.where(scale > 0, scale, 1.0)
 
 
 def reference_tension(

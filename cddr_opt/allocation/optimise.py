@@ -34,6 +34,7 @@ from .core import (
     register_method,
     warn_ignored,
 )
+from .scaling import feasible, run_kernel
 
 __all__ = [
     "QP_BACKENDS",
@@ -92,9 +93,11 @@ def _check_backend(name: object, valid: tuple[str, ...], method: str) -> str:
 
 def exact_feasible(problem: AllocationProblem) -> np.ndarray:
     """Exact planar feasibility of ``S t = f, t_min <= t <= t_max`` for every pose (N,)."""
-    from .batch import feasible
+    return feasible(*_arrays(problem))
 
-    return feasible(problem.S, problem.force, problem.t_min, problem.t_max)
+
+def _arrays(problem: AllocationProblem) -> tuple[np.ndarray, ...]:
+    return problem.S, problem.force, problem.t_min, problem.t_max
 
 
 def _classify_failures(problem: AllocationProblem, status: np.ndarray) -> None:
@@ -180,10 +183,11 @@ def solve_qp(
     if solver == "batch":  # validates weights and t_ref itself
         from .batch import min_norm2
 
-        sol = min_norm2(problem.S, problem.force, problem.t_min, problem.t_max,
-                        t_ref=t_ref, weights=weights, lam0=lam0)
-        return MethodOutput(sol.tensions, sol.status, sol.objective, "batch",
-                            {"dual": sol.dual, "iterations": sol.iterations})
+        T, status, obj, dual, its = run_kernel(
+            *_arrays(problem), min_norm2, 2, 1, {"t_ref": (t_ref, 1), "lam0": (lam0, 1)},
+            weights=None if weights is None else np.asarray(weights, dtype=float),
+        )
+        return MethodOutput(T, status, obj, "batch", {"dual": dual, "iterations": its})
     w, r = _weights_and_ref(problem, weights, t_ref)
     if solver == "cvxpy":
         T, status, _ = _cvxpy_loop(problem, "sum_squares", w, r, None, solver_options)
@@ -324,9 +328,8 @@ def solve_lp(
     if solver == "batch":
         from .batch import min_norm1
 
-        sol = min_norm1(problem.S, problem.force, problem.t_min, problem.t_max, cost=c)
-        return MethodOutput(sol.tensions, sol.status, sol.objective, "batch",
-                            {"dual": sol.dual})
+        T, status, obj, dual, _ = run_kernel(*_arrays(problem), min_norm1, 1, 0, cost=c)
+        return MethodOutput(T, status, obj, "batch", {"dual": dual})
     if solver == "highs":
         T, status = _highs_loop(problem, c, minmax=False)
     else:
@@ -354,9 +357,8 @@ def solve_linf(
     if solver == "batch":
         from .batch import min_inf
 
-        sol = min_inf(problem.S, problem.force, problem.t_min, problem.t_max)
-        return MethodOutput(sol.tensions, sol.status, sol.objective, "batch",
-                            {"dual": sol.dual})
+        T, status, obj, dual, _ = run_kernel(*_arrays(problem), min_inf, 1, 0)
+        return MethodOutput(T, status, obj, "batch", {"dual": dual})
     if solver == "highs":
         T, status = _highs_loop(problem, np.zeros((problem.n_poses, problem.n_cables)), True)
     else:

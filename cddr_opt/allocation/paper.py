@@ -54,6 +54,11 @@ _TWO_PI = 2.0 * np.pi
 _CHUNK = 16384  # poses per chunk: the working set of a chunk stays in L2 cache
 
 
+def _tmin_pull(B: np.ndarray, s: int, e: int) -> np.ndarray:
+    """``sum_i t_min_i`` of poses ``s:e`` (the size of the pull the t_min cables add) [N]."""
+    return B[s:e].sum(axis=1)
+
+
 def _bound_rows(B: np.ndarray, s: int, e: int) -> np.ndarray:
     """A chunk of an ``(N, n)`` bound array, cable-major ``(n, c)`` (or ``(n, 1)``)."""
     return B[s][:, None] if B.strides[0] == 0 else B[s:e].T
@@ -100,7 +105,7 @@ def null_space_tensions(
         # a bound met exactly (t_min = t_max, or t_max at the optimum) must not read as
         # exceeded because of rounding: allow 1e-12 relative, then snap
         hi = _bound_rows(tmax, s, e)
-        over = (Tc > hi + 1e-12 * (1.0 + np.abs(hi))).any(axis=0)
+        over = (Tc > hi + 1e-12 * np.abs(hi)).any(axis=0)
         np.minimum(Tc, hi, out=Tc)
         T[s:e] = Tc.T
         alpha[s:e] = a
@@ -238,7 +243,8 @@ def pair_tensions(
             det -= ay * bx
             sj = -(ck / det)  # Cramer's rule: (g x b) / (a x b)
             sk = cj / det  # (a x g) / (a x b)
-            zero_g = gn <= 1e-15
+            # g = 0 up to rounding, relative to |f| and the pull of the t_min cables
+            zero_g = gn <= 1e-15 * (np.hypot(F[s:e, 0], F[s:e, 1]) + _tmin_pull(tmin, s, e))
             along = np.abs(det) <= 1e-14
             fix = along | zero_g
             if fix.any():
@@ -283,7 +289,7 @@ def pair_tensions(
     # zonotope test, only on these rows), "bounds exceeded" where another allocation may work
     over = np.flatnonzero(status == BOUNDS_EXCEEDED)
     if over.size:
-        from .batch import feasible
+        from .scaling import feasible
 
         exists = feasible(S[over], F[over], tmin[over], tmax[over])
         status[over[~exists]] = INFEASIBLE

@@ -76,7 +76,10 @@ def solve_pinv(problem: AllocationProblem, **options) -> MethodOutput:
     warn_ignored(options, "pinv")
     raw, det = pinv_tensions(problem.S, problem.force)
     rank2 = det > 1e-24
-    inside = np.all((raw >= problem.t_min - 1e-12) & (raw <= problem.t_max + 1e-12), axis=1)
+    # rounding slack relative to the pose's force scale (S t = f is homogeneous in (f, t))
+    bmax = np.where(np.isfinite(problem.t_max), problem.t_max, problem.t_min).max(axis=1)
+    slack = (1e-12 * np.maximum(np.abs(problem.force).max(axis=1), bmax))[:, None]
+    inside = np.all((raw >= problem.t_min - slack) & (raw <= problem.t_max + slack), axis=1)
     status = np.where(inside, FEASIBLE, BOUNDS_EXCEEDED).astype(np.int8)
     status[~rank2] = OUTSIDE
     T = np.clip(raw, problem.t_min, problem.t_max)  # only rounding-level moves on feasible rows

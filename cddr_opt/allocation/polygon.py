@@ -68,7 +68,7 @@ __all__ = ["OBJECTIVES", "FeasiblePolygon", "feasible_polygon", "solve_polygon"]
 #: The solutions the method can return, the default first.
 OBJECTIVES = ("centroid", "norm1", "norm2")
 
-#: Default relative tolerance [-] on the constraints (scaled by max(1, |f|, largest bound)).
+#: Default relative tolerance [-] on the constraints (scaled by max(|f|, largest bound)).
 DEFAULT_TOL = 1e-9
 
 
@@ -157,7 +157,9 @@ class FeasiblePolygon:
 
 def _problem_scale(force: np.ndarray, t_min: np.ndarray, t_max: np.ndarray) -> np.ndarray:
     bmax = np.where(np.isfinite(t_max), t_max, t_min).max(axis=1)
-    return np.maximum(np.maximum(1.0, np.hypot(force[:, 0], force[:, 1])), bmax)
+    # relative to the problem's own scale (no 1 N floor: S t = f is homogeneous in (f, t))
+    scale = np.maximum(np.hypot(force[:, 0], force[:, 1]), bmax)
+    return np.where(scale > 0, scale, 1.0)
 
 
 def _inside(A: np.ndarray, b: np.ndarray, pts: np.ndarray, tol: np.ndarray) -> np.ndarray:
@@ -306,7 +308,7 @@ def feasible_polygon(
     t_min, t_max : float or array_like
         Bounds [N]: scalars, ``(n,)`` or ``(N, n)``; ``t_max`` may be ``inf``.
     tol : float
-        Relative tolerance on the constraints, scaled by ``max(1, |f|, largest finite bound)``.
+        Relative tolerance on the constraints, scaled by ``max(|f|, largest finite bound)``.
 
     Returns
     -------
