@@ -44,18 +44,31 @@ def poses():
 
 
 def test_geometry_matches_definition(poses):
-    """S (9) and the lengths (1), bit for bit the definition -(x - a_i) / l_i."""
+    """S (9) and the lengths (1): the definition -(x - a_i) / l_i to the last bit or two (the
+    lengths are sqrt(dx^2 + dy^2), not hypot), unit columns."""
     x, f = poses
     pb = build_problem(SQUARE.anchors, x, f, 0.1, 10.0)
     d = x[:, None, :] - SQUARE.anchors[None]
     L = np.hypot(d[..., 0], d[..., 1])
     S = -(d / L[..., None]).transpose(0, 2, 1)
     assert pb.S.shape == (N_BIG, 2, 4) and pb.S.flags.c_contiguous
-    assert np.array_equal(pb.S, S) and np.array_equal(pb.lengths, L)
+    assert np.allclose(pb.S, S, rtol=5e-16, atol=0) and np.allclose(pb.lengths, L, rtol=5e-16)
+    assert np.all(np.abs(np.hypot(pb.S[:, 0], pb.S[:, 1]) - 1.0) <= 5e-16)
     assert np.allclose(pb.S, SQUARE.structure_matrix(x), rtol=0, atol=1e-15)
     assert pb.t_min.shape == pb.t_max.shape == (N_BIG, 4)
     assert np.all(pb.t_min == 0.1) and np.all(pb.t_max == 10.0)
     assert not pb.t_min.flags.writeable and not pb.t_max.flags.writeable
+
+
+@pytest.mark.parametrize("scale", [1e-120, 1e-30, 1e30, 1e120])
+def test_geometry_at_extreme_scales(poses, scale):
+    """Robots of any size: the same unit columns (the squares would underflow or overflow
+    outside [1e-100, 1e100] m, where hypot is used) and lengths scaled with the robot."""
+    x, f = poses
+    ref = build_problem(SQUARE.anchors, x, f)
+    pb = build_problem(SQUARE.anchors * scale, x * scale, f)
+    assert np.allclose(pb.S, ref.S, rtol=0, atol=2e-15)
+    assert np.allclose(pb.lengths, ref.lengths * scale, rtol=1e-14, atol=0)
 
 
 def test_bound_errors_on_every_shape(poses):
@@ -154,7 +167,8 @@ def test_finalize_statuses(poses):
         ~expect_ok]))
     assert np.array_equal(a.tensions[expect_ok], T[expect_ok])
     assert np.all(a.residual[expect_ok] <= 1e-12)
-    assert a.status.dtype.kind == "U"
+    assert all(type(s) is str for s in a.status[:100])
+    assert np.array_equal(a.status == "optimal", (status == OPTIMAL) & expect_ok)
 
 
 def test_batch_equals_single_poses(poses):

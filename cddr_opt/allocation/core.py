@@ -80,7 +80,11 @@ class Status(str, enum.Enum):
 
 STATUSES: tuple[Status, ...] = tuple(Status)
 _STATUS_CODES = {s: i for i, s in enumerate(STATUSES)}
-_STATUS_NAMES = np.array([s.value for s in STATUSES])
+#: The status strings by code, as an object array: a batch's ``Allocation.status`` is
+#: ``_STATUS_NAMES.take(codes)``, 8 bytes a pose (pointers to these ``str`` objects) where a
+#: fixed-width ``<U25`` array takes 100 bytes a pose (0.1 GB, and 25-300 ms of page faults, for
+#: 1M poses).
+_STATUS_NAMES = np.array([s.value for s in STATUSES], dtype=object)
 #: Integer codes used inside batch kernels (``Status.X.code``).
 OPTIMAL, FEASIBLE, INFEASIBLE, OUTSIDE, BOUNDS_EXCEEDED, UNBOUNDED, FAILED, UNVERIFIED = range(8)
 _FEASIBLE_CODES = (OPTIMAL, FEASIBLE)
@@ -165,7 +169,8 @@ class Allocation:
     feasible : bool or ndarray of bool
         True where the tensions passed the check ``|S t - f| <= tol`` and the bounds.
     status : Status or ndarray of str
-        Why (see :class:`Status`); a batch holds the string values.
+        Why (see :class:`Status`); a batch holds the string values (Python ``str`` in an
+        object array: ``status == "optimal"`` compares elementwise).
     objective : float or ndarray
         The method's objective at the answer (NaN where infeasible).
     residual : float or ndarray
@@ -366,6 +371,72 @@ def _row_base(arr: np.ndarray) -> np.ndarray:
     return arr
 
 
+def _geometry(anchors: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Structure matrices ``S`` (9) ``(N, 2, n)`` (contiguous) and cable lengths (1) ``(N, n)``
+    [m] of a batch of poses; SingularPoseError for a pose at an anchor.
+
+    Column ``i`` of ``S`` is the unit vector from the pose to anchor ``i``,
+    ``(a_i - x) / l_i`` (which is ``-(x - a_i) / l_i`` bit for bit). The work runs block by
+    block and cable by cable on contiguous ``(CHUNK,)`` scratch arrays (ufuncs over ``(m, n)``
+    views with ``n = 4`` spend their time in 4-element inner loops), and the lengths are
+    ``sqrt(dx^2 + dy^2)`` (within an ulp of ``hypot``, 4x faster) when every coordinate is in
+    ``[1e-100, 1e100]`` m, where the squares can neither overflow nor underflow; ``hypot``
+    otherwise.
+    """
+    N, n = X.shape[0], anchors.shape[0]
+    S = np.empty((N, 2, n))
+    L = np.empty((N, n))
+    if N == 0:
+        return S, L
+    amax = float(np.max(np.abs(anchors))) or 1.0
+    tiny = 1e-12 * amax
+    xmax = float(np.max(np.abs(X)))
+    squares = _squares_safe(amax, xmax)
+    ax, ay = anchors[:, 0].tolist(), anchors[:, 1].tolist()
+    m = min(CHUNK, N)
+    x0, x1, dx, dy, ln, sq = (np.empty(m) for _ in range(6))
+    with np.errstate(divide="ignore", invalid="ignore"):  # a zero length raises below
+        for i0 in range(0, N, CHUNK):
+            _geometry_block(ax, ay, X, S, L, i0, min(i0 + CHUNK, N), squares, tiny,
+                            (x0, x1, dx, dy, ln, sq))
+    return S, L
+
+
+def _squares_safe(amax: float, xmax: float) -> bool:
+    """Whether ``sqrt(dx^2 + dy^2)`` can be used for the lengths: anchors' largest coordinate
+    ``amax`` in ``[1e-100, 1e100]`` m (so the non-singular distances, ``> 1e-12 amax``, square
+    without underflow) and poses' ``xmax <= 1e100`` m (no overflow)."""
+    return 1e-100 <= amax <= 1e100 and xmax <= 1e100
+
+
+def _geometry_block(ax, ay, X, S, L, i0, i1, squares, tiny, scratch) -> None:
+    """:func:`_geometry` on the poses ``i0:i1`` (in place)."""
+    x0, x1, dx, dy, ln, sq = scratch
+    k = i1 - i0
+    p0, p1, u, v, w, q = x0[:k], x1[:k], dx[:k], dy[:k], ln[:k], sq[:k]
+    p0[...] = X[i0:i1, 0]
+    p1[...] = X[i0:i1, 1]
+    for j in range(len(ax)):
+        np.subtract(ax[j], p0, out=u)
+        np.subtract(ay[j], p1, out=v)
+        if squares:
+            np.multiply(u, u, out=w)
+            np.multiply(v, v, out=q)
+            w += q
+            np.sqrt(w, out=w)
+        else:
+            np.hypot(u, v, out=w)
+        L[i0:i1, j] = w
+        np.divide(u, w, out=S[i0:i1, 0, j])
+        np.divide(v, w, out=S[i0:i1, 1, j])
+    Lc = L[i0:i1]
+    if Lc.min() <= tiny:
+        p, i = np.argwhere(Lc <= tiny)[0]
+        raise SingularPoseError(
+            f"pose {X[i0 + p].tolist()} is at anchor {i + 1}: cable {i + 1} has no direction"
+        )
+
+
 def build_problem(
     anchors: np.ndarray, x: object, force: object, t_min: object = 0.0, t_max: object = np.inf
 ) -> AllocationProblem:
@@ -394,8 +465,12 @@ def build_problem(
                 and lo - lo == 0.0 and 0.0 <= lo <= hi):
             n = anchors.shape[0]
             d = x[None, :] - anchors
-            L = np.hypot(d[:, 0], d[:, 1])
             scale = max(map(abs, anchors.ravel().tolist())) or 1.0
+            if _squares_safe(scale, max(abs(x0), abs(x1))):  # as _geometry, bit for bit
+                sq = d * d
+                L = np.sqrt(sq[:, 0] + sq[:, 1])
+            else:
+                L = np.hypot(d[:, 0], d[:, 1])
             if min(L.tolist()) > 1e-12 * scale:
                 S = -(d / L[:, None]).T[None]
                 # read-only like the general path's broadcast views (np.broadcast_to costs
@@ -425,25 +500,7 @@ def build_problem(
         raise ValueError(
             f"t_min > t_max for cable {i + 1}: {tmin[p, i]:g} N > {tmax[p, i]:g} N"
         )
-    # S (9) in one contiguous (N, 2, n) array, block by block: the unit vectors from the pose to
-    # the anchors, (a_i - x) / l_i, which is -(x - a_i) / l_i of the definition bit for bit.
-    S = np.empty((N, 2, n))
-    L = np.empty((N, n))
-    ax, ay = anchors[:, 0], anchors[:, 1]
-    tiny = 1e-12 * (float(np.max(np.abs(anchors))) or 1.0)
-    for i0 in range(0, N, CHUNK):
-        i1 = min(i0 + CHUNK, N)
-        Sx, Sy, Lc = S[i0:i1, 0, :], S[i0:i1, 1, :], L[i0:i1]
-        np.subtract(ax, X[i0:i1, 0:1], out=Sx)
-        np.subtract(ay, X[i0:i1, 1:2], out=Sy)
-        np.hypot(Sx, Sy, out=Lc)
-        if Lc.min() <= tiny:
-            p, i = np.argwhere(Lc <= tiny)[0]
-            raise SingularPoseError(
-                f"pose {X[i0 + p].tolist()} is at anchor {i + 1}: cable {i + 1} has no direction"
-            )
-        np.divide(Sx, Lc, out=Sx)
-        np.divide(Sy, Lc, out=Sy)
+    S, L = _geometry(anchors, X)
     return AllocationProblem(anchors, X, F, tmin, tmax, S, L, single)
 
 
