@@ -14,7 +14,8 @@ random unit forces and ``t_min = 0.1 N``, ``t_max = 10 N``, it times in one run:
   full-size call (tracemalloc) and the latency of single-pose ``allocate`` calls.
 
 Run ``python benchmarks/bench_batch.py [--n-poses 1000000] [--quick]``; it prints Markdown
-tables (copied into ``benchmarks/README.md``). Timings of the kernels and of the cheap
+tables (copied into ``benchmarks/README.md``). Timings of the kernels, the geometry, whole
+``allocate`` calls and the cheap
 per-pose loops (DAQP, qpsolvers) are the best of ``--repeats`` runs; proxsuite and cvxpy run
 once.
 """
@@ -260,7 +261,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"# {platform.processor() or platform.machine()}, python {platform.python_version()},"
           f" numpy {np.__version__}")
 
-    t_geo, problem = best_of(lambda: build_problem(robot.anchors, x, force, T_MIN, T_MAX), 1)
+    t_geo, problem = best_of(lambda: build_problem(robot.anchors, x, force, T_MIN, T_MAX),
+                             args.repeats)
     S, F = problem.S, problem.force
     kernels = {
         "min_norm2 (qp)": lambda: batch.min_norm2(S, F, T_MIN, T_MAX),
@@ -317,7 +319,8 @@ def main(argv: list[str] | None = None) -> None:
     rows.append(["geometry: build_problem (lengths, S)", f"{N:,}", f"{t_geo:.3f}",
                  rate(N, t_geo), "", "", ""])
     for method in ("qp", "lp", "paper", "pinv"):
-        t_all, _ = best_of(lambda m=method: allocate(robot, x, force, m, T_MIN, T_MAX), 1)
+        t_all, _ = best_of(lambda m=method: allocate(robot, x, force, m, T_MIN, T_MAX),
+                           args.repeats)
         rows.append([f"allocate(method={method!r}) end to end", f"{N:,}", f"{t_all:.3f}",
                      rate(N, t_all), "", "", ""])
     print("\n## Batch kernels (one call on the whole batch, best of "
