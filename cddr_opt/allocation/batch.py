@@ -664,6 +664,78 @@ def _partitions(n: int) -> np.ndarray:
 
 
 _PARTITIONS: dict[int, np.ndarray] = {}
+#: Largest number of cables for which the fallback tries all ``3^n`` partitions (6,561 for
+#: n = 8); above it, the ``O(n^2)`` partitions around the vertices of the breakline
+#: arrangement (:func:`_vertex_partitions`; 6,336 for n = 12 instead of 531,441).
+ENUM_ALL_MAX_N = 8
+
+
+def _vertex_partitions(ch: _Norm2Chunk, lo, hi, r, budget: int = 1 << 20):
+    """Per-pose candidate partitions around the vertices of the arrangement of the ``2n``
+    breaklines ``z_i(lambda) = t_min_i`` and ``z_i(lambda) = t_max_i`` (finite ones), yielded
+    in blocks ``(P, n, m)`` of about ``budget`` entries.
+
+    For each vertex ``v`` (cables ``i < j`` on one of their breaklines each, ``s_i`` and
+    ``s_j`` independent) and each direction ``u`` bisecting two consecutive directions of the
+    ``2n`` vectors ``+-perp(s_k)`` (sorted by angle), a cable whose breakline passes through
+    ``v`` takes the side of it that ``v + eps u`` is on, and every other cable its state at
+    ``v``: the partitions of every cell around ``v``, also where several breaklines meet there
+    (``t_min = 0`` with ``t_ref = 0``: every lower breakline passes through ``lambda = 0``).
+    Why this suffices: if the optimal multipliers form a set with a vertex on two breaklines,
+    the partition with those two cables free and the others as at ``v`` (one of the cells
+    around ``v``) has ``v`` as its 2x2 solution (the argument of :func:`_enumerate_norm2`);
+    otherwise the optimum is unique and inside a cell with two independent free cables, and
+    every cell of an arrangement with two non-parallel lines has a vertex. ``2n (n - 1)``
+    vertices times ``2n`` directions: ``O(n^3)`` candidates instead of ``3^n``.
+    """
+    n, m = ch.S0.shape
+    w2 = np.ones((n, m)) if ch.w2i is None else np.broadcast_to(ch.w2i, (n, m))
+    lines = []  # (cable, s_i . lambda on the line (m,), code of the bound)
+    for i in range(n):
+        lines.append((i, (lo[i] - r[i]) / w2[i], 0))
+        if np.isfinite(hi[i]).any():  # NaN where t_max is infinite: no line there
+            c = (hi[i] - r[i]) / w2[i]
+            lines.append((i, np.where(np.isfinite(c), c, np.nan), 2))
+    # sector directions: bisectors of the sorted angles of +-perp(s_k), per pose (2n, m)
+    ang = np.arctan2(ch.S0, -ch.S1)  # perp(s) = (-s1, s0)
+    ang = np.sort(np.concatenate([ang, ang + np.pi]) % (2 * np.pi), axis=0)
+    nxt = np.concatenate([ang[1:], ang[:1] + 2 * np.pi])
+    mid = 0.5 * (ang + nxt)
+    u0, u1 = np.cos(mid), np.sin(mid)  # (2n, m)
+    su = (ch.S0[:, None, :] * u0[None] + ch.S1[:, None, :] * u1[None]) * w2[:, None, :]
+    rise = su > 0  # (n, 2n, m): z_k increases along u_q
+    out, size = [], 0
+    for a in range(len(lines)):
+        i, ci, bi = lines[a]
+        for b in range(a + 1, len(lines)):
+            j, cj, bj = lines[b]
+            if j == i:
+                continue
+            det = ch.S0[i] * ch.S1[j] - ch.S1[i] * ch.S0[j]
+            ok = np.abs(det) > _PARALLEL_TOL * ch.sn[i] * ch.sn[j]
+            d = np.where(ok, det, 1.0)
+            v0 = np.where(ok, (ci * ch.S1[j] - cj * ch.S1[i]) / d, np.nan)
+            v1 = np.where(ok, (ch.S0[i] * cj - ch.S0[j] * ci) / d, np.nan)
+            z = ch.z(v0, v1)
+            eps = 1e-9 * (np.abs(z) + np.abs(v0 * ch.S0 + v1 * ch.S1) * w2)
+            on_lo = np.abs(z - lo) <= eps + 1e-9 * np.abs(lo)
+            on_hi = np.abs(z - hi) <= eps + 1e-9 * np.where(np.isfinite(hi), np.abs(hi), 0.0)
+            on_lo[i], on_hi[i] = bi == 0, bi == 2
+            on_lo[j], on_hi[j] = bj == 0, bj == 2
+            base = np.where(z <= lo, 0, np.where(z >= hi, 2, 1)).astype(np.int8)
+            # (2n, n, m): off-line cables as at v, on-line ones by the side u points to
+            c = np.broadcast_to(base[None], (2 * n, n, m)).copy()
+            rs = np.moveaxis(rise, 1, 0)  # (2n, n, m)
+            c = np.where(on_lo[None], np.where(rs, 1, 0), c)
+            c = np.where(on_hi[None], np.where(rs, 2, 1), c).astype(np.int8)
+            c[:, :, ~np.isfinite(v0 + v1)] = 1  # no vertex for this pose: a harmless guess
+            out.append(c)
+            size += c.size
+            if size >= budget:
+                yield np.concatenate(out)
+                out, size = [], 0
+    if out:
+        yield np.concatenate(out)
 
 
 def _enumerate_norm2(ch: _Norm2Chunk, tol: float):
@@ -675,26 +747,32 @@ def _enumerate_norm2(ch: _Norm2Chunk, tol: float):
     with no line when ``S`` has rank 2 (every cable contributes a constraint on ``lambda``),
     so it has a vertex, where two independent cables' conditions are tight; calling those two
     cables free gives a partition whose 2x2 system is regular and has that vertex as solution.
+    For ``n > ENUM_ALL_MAX_N`` cables the ``3^n`` partitions are replaced by the ``O(n^2)`` ones
+    of :func:`_vertex_partitions`, so the fallback stays fast (about a millisecond a pose).
     Returns ``lam0, lam1, ok`` for the chunk's poses (``ok``: the certificate holds).
     """
     n, m = ch.S0.shape
-    codes = _PARTITIONS.get(n)
-    if codes is None:
-        codes = _PARTITIONS[n] = _partitions(n)
+    lo = np.broadcast_to(ch.lo, (n, m))
+    hi = np.broadcast_to(ch.hi, (n, m))
+    r = np.zeros((n, m)) if ch.r is None else np.broadcast_to(ch.r, (n, m))
+    block = max(1, (1 << 20) // max(1, n * m))
+    if n <= ENUM_ALL_MAX_N:
+        codes = _PARTITIONS.get(n)
+        if codes is None:
+            codes = _PARTITIONS[n] = _partitions(n)
+        # the same partitions for every pose, (P, n, 1) blocks
+        blocks = (codes[p0:p0 + block, :, None] for p0 in range(0, codes.shape[0], block))
+    else:
+        blocks = _vertex_partitions(ch, lo, hi, r, budget=1 << 20)
     best_res = np.full(m, np.inf)
     best0 = np.full(m, np.nan)
     best1 = np.full(m, np.nan)
     tr = ch.A00 + ch.A11
-    lo = np.broadcast_to(ch.lo, (n, m))
-    hi = np.broadcast_to(ch.hi, (n, m))
-    r = np.zeros((n, m)) if ch.r is None else np.broadcast_to(ch.r, (n, m))
     cols = np.arange(m)
-    block = max(1, (1 << 20) // max(1, n * m))
-    for p0 in range(0, codes.shape[0], block):
-        cb = codes[p0:p0 + block]  # (P, n)
-        isF = (cb == 1)[:, :, None]
-        isL = (cb == 0)[:, :, None]
-        isU = (cb == 2)[:, :, None]
+    for cb in blocks:  # (P, n, 1) or (P, n, m)
+        isF = cb == 1
+        isL = cb == 0
+        isU = cb == 2
         v = np.where(isL, lo[None], np.where(isU, hi[None], r[None]))
         invalid = (isU & np.isinf(hi)[None]).any(1)
         v = np.where(np.isfinite(v), v, 0.0)
@@ -716,7 +794,9 @@ def _enumerate_norm2(ch: _Norm2Chunk, tol: float):
         g0 = ch.f0 - (ch.S0[None] * t).sum(1)
         g1 = ch.f1 - (ch.S1[None] * t).sum(1)
         scale = _FORCE_FLOOR + np.abs(ch.f0) + np.abs(ch.f1) + (ch.sn[None] * np.abs(t)).sum(1)
-        res = np.where(regular, (np.abs(g0) + np.abs(g1)) / scale, np.inf)
+        res = (np.abs(g0) + np.abs(g1)) / scale
+        # a NaN residual (a near-singular candidate, inf * 0 in z) would win np.argmin
+        res = np.where(regular & (res == res), res, np.inf)
         k = np.argmin(res, axis=0)
         rk = res[k, cols]
         better = rk < best_res
