@@ -21,9 +21,17 @@ UNIT_RANGE = (1e-3, 1e3)
 
 
 def force_scale(force: np.ndarray, t_min: np.ndarray, t_max: np.ndarray) -> np.ndarray:
-    """``max(|f|_inf, largest finite t_max, largest t_min)`` per pose [N], shape ``(N,)``."""
+    """``max(|f|_inf, largest finite t_max, largest t_min)`` per pose [N], shape ``(N,)``.
+
+    Bounds shared by every pose (stride-0 views) are reduced once, on their single row.
+    """
+    from .core import _row_base
+
+    t_min, t_max = _row_base(np.asarray(t_min)), _row_base(np.asarray(t_max))
     finite_hi = np.where(np.isfinite(t_max), t_max, 0.0).max(axis=1)
-    return np.maximum(np.abs(force).max(axis=1), np.maximum(finite_hi, t_min.max(axis=1)))
+    fa = np.abs(force)
+    bound = np.maximum(finite_hi, t_min.max(axis=1))
+    return np.maximum(np.maximum(fa[:, 0], fa[:, 1]), bound)
 
 
 def feasible(S: np.ndarray, force: np.ndarray, t_min: np.ndarray, t_max: np.ndarray
