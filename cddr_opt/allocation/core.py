@@ -640,7 +640,7 @@ def allocate(
     return finalize(problem, out, info.name, elapsed, verify_tol)
 
 
-_NUM = (float, int)
+_NUM = (float, int, np.float64)  # exact types (bool is excluded on purpose)
 
 
 def _pair(v: object) -> tuple[float, float] | None:
