@@ -493,8 +493,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="tight-bound cases per robot (default: 50)")
     p.add_argument("--step", type=_float, default=4.0, metavar="DEG",
                    help="polar-angle step of the circle workload [deg] (default: 4)")
-    p.add_argument("--methods", type=_names, default=None, metavar="A,B",
-                   help="only these methods (default: every registered method)")
+    p.add_argument("--methods", "--method", dest="methods", type=_names, default=None,
+                   metavar="A,B",
+                   help="only these methods, comma-separated (default: every registered "
+                   "method); --method is accepted too, as in 'cddr-bench paper'")
     p.add_argument("--backends", type=_names, default=None, metavar="A,B",
                    help="only these backends (default: every installed backend)")
     p.add_argument("--robot", type=Path, default=None, metavar="FILE",
