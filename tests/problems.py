@@ -72,6 +72,8 @@ def method_cases() -> list:
             for obj, key in (("centroid", None), ("norm1", "norm1"), ("norm2", "norm2")):
                 add(Case(name, (("objective", obj),), key, needs_finite_tmax=obj == "centroid",
                          n_cables=info.n_cables))
+        elif name == "margin":
+            add(Case(name, (), None, needs_finite_tmax=True, per_pose=True), "highs")
         elif name == "closed-form":
             for variant in ("basic", "improved"):
                 add(Case(name, (("variant", variant),), None, needs_finite_tmax=True))

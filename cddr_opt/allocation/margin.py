@@ -1,0 +1,103 @@
+"""Maximum-margin allocation: the tensions farthest from their nearest bound.
+
+``max s`` subject to ``S t = f`` (9) and ``t_min + s <= t <= t_max - s``: the most central
+answer in the sense of the infinity norm, which keeps every winch as far as possible from
+going slack or saturating (a "safe" distribution; the criterion behind CASPR's optimally-safe
+solver, solved here exactly as a linear programme). The optimal margin ``s*`` is itself a
+useful per-pose number: ``s* >= 0`` exactly where the pose is feasible, and ``s*`` is the
+largest uniform tightening of the bounds the pose tolerates.
+
+The margin is unique but the tensions need not be; among the tensions with the optimal margin
+the HiGHS simplex returns a vertex. Requires finite ``t_max`` (with an infinite upper bound the
+margin is unbounded inside the statics workspace).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .core import (
+    FAILED,
+    INFEASIBLE,
+    OPTIMAL,
+    AllocationProblem,
+    MethodOutput,
+    register_method,
+    warn_ignored,
+)
+
+__all__ = ["solve_margin"]
+
+
+@register_method(
+    "margin",
+    description="Maximise the smallest distance of any tension to its bounds (max s with "
+    "t_min + s <= t <= t_max - s, S t = f); per-pose HiGHS LP; needs finite t_max.",
+    backends=("highs",),
+    default_backend="highs",
+)
+def solve_margin(problem: AllocationProblem, **options: Any) -> MethodOutput:
+    """Maximum-margin tensions; the objective is the margin ``s*`` [N] (may be negative only
+    for infeasible poses, which are reported as such)."""
+    warn_ignored(options, "margin")
+    if not problem.bounded_above:
+        raise ValueError("method 'margin' needs a finite t_max for every cable (the margin "
+                         "to an infinite bound is unbounded)")
+    import highspy
+
+    N, n = problem.n_poses, problem.n_cables
+    inf = highspy.kHighsInf
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("primal_feasibility_tolerance", 1e-10)
+    h.setOptionValue("dual_feasibility_tolerance", 1e-10)
+    # variables (t_1..t_n, s); rows: S t = f (2), t_i - s >= t_min_i (n), t_i + s <= t_max_i (n)
+    lp = highspy.HighsLp()
+    lp.num_col_ = n + 1
+    lp.num_row_ = 2 + 2 * n
+    lp.col_cost_ = np.r_[np.zeros(n), -1.0]  # maximise s
+    lp.col_lower_ = np.r_[np.full(n, -inf), -inf]
+    lp.col_upper_ = np.full(n + 1, inf)
+    starts, index, value = [0], [], []
+    for i in range(n):
+        index += [0, 1, 2 + i, 2 + n + i]
+        value += [1.0, 1.0, 1.0, 1.0]
+        starts.append(len(index))
+    index += list(range(2, 2 + n)) + list(range(2 + n, 2 + 2 * n))
+    value += [-1.0] * n + [1.0] * n
+    starts.append(len(index))
+    lp.row_lower_ = np.zeros(2 + 2 * n)
+    lp.row_upper_ = np.zeros(2 + 2 * n)
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = np.array(starts, dtype=np.int32)
+    lp.a_matrix_.index_ = np.array(index, dtype=np.int32)
+    lp.a_matrix_.value_ = np.array(value)
+    h.passModel(lp)
+    rows_lo = np.arange(2, 2 + n, dtype=np.int32)
+    rows_hi = np.arange(2 + n, 2 + 2 * n, dtype=np.int32)
+    eq = np.array([0, 1], dtype=np.int32)
+    T = np.full((N, n), np.nan)
+    margin = np.full(N, np.nan)
+    status = np.full(N, FAILED, dtype=np.int8)
+    ok = highspy.HighsModelStatus.kOptimal
+    for p in range(N):
+        S = problem.S[p]
+        for i in range(n):
+            h.changeCoeff(0, i, S[0, i])
+            h.changeCoeff(1, i, S[1, i])
+        h.changeRowsBounds(2, eq, problem.force[p], problem.force[p])
+        h.changeRowsBounds(n, rows_lo, problem.t_min[p], np.full(n, inf))
+        h.changeRowsBounds(n, rows_hi, np.full(n, -inf), problem.t_max[p])
+        h.run()
+        if h.getModelStatus() != ok:
+            continue
+        x = np.asarray(h.getSolution().col_value)
+        scale = max(float(np.abs(problem.force[p]).max()), float(problem.t_max[p].max()))
+        if x[n] < -1e-9 * scale:  # the best margin is negative: no tensions within bounds
+            status[p] = INFEASIBLE
+            continue
+        T[p], margin[p], status[p] = np.clip(x[:n], problem.t_min[p], problem.t_max[p]), \
+            x[n], OPTIMAL
+    return MethodOutput(T, status, margin, "highs", {"margin": margin})
