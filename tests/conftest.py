@@ -70,3 +70,23 @@ def random_layout(rng: np.random.Generator) -> Callable[..., CableRobot]:
         raise RuntimeError("no valid random layout drawn")  # pragma: no cover
 
     return make
+
+
+@pytest.fixture
+def cli_error(capsys):
+    """Run ``cddr-bench`` with ``argv``; assert exit status 2 and one error line, no traceback;
+    return that line."""
+    from cddr_opt.bench.cli import main
+
+    def run(argv: list[str]) -> str:
+        try:
+            code = main(argv)
+        except SystemExit as e:
+            code = e.code
+        err = capsys.readouterr().err
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert code == 2 and len(lines) == 1, err
+        assert "Traceback" not in err
+        return lines[0]
+
+    return run

@@ -177,12 +177,6 @@ def test_csv_and_reproducible_workloads(capsys, triangle):
     (["--step", "0"], "step must be"),
     (["--n-timing", "0"], "n-timing must be at least 1"),
 ])
-def test_errors_are_one_line(capsys, argv, fragment):
-    try:
-        code = main(["methods", *argv])
-    except SystemExit as e:
-        code = e.code
-    err = capsys.readouterr().err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert code == 2 and len(lines) == 1, err
-    assert "Traceback" not in err and fragment in lines[0], lines[0]
+def test_errors_are_one_line(cli_error, argv, fragment):
+    line = cli_error(["methods", *argv])
+    assert fragment in line, line

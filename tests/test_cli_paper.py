@@ -271,15 +271,9 @@ def test_help(capsys):
     (["--method", "paper", "--solver", "osqp"], "has no solver option"),
     (["--format", "yaml"], "invalid choice"),
 ])
-def test_errors_are_one_line(capsys, argv, fragment):
-    try:
-        code = main(["paper", *argv])
-    except SystemExit as e:
-        code = e.code
-    err = capsys.readouterr().err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert code == 2 and len(lines) == 1, err
-    assert "Traceback" not in err and fragment in lines[0], lines[0]
+def test_errors_are_one_line(cli_error, argv, fragment):
+    line = cli_error(["paper", *argv])
+    assert fragment in line, line
 
 
 def test_bad_robot_file(tmp_path, capsys):
