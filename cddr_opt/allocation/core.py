@@ -656,6 +656,19 @@ def _pair(v: object) -> tuple[float, float] | None:
     return None
 
 
+_SCALAR_KERNELS: tuple = ()
+
+
+def _load_scalar_kernels() -> tuple:
+    """``(min 2-norm, min 1-norm, tolerance)`` of the scalar kernels, imported once (batch
+    imports this module, so the import cannot sit at the top)."""
+    global _SCALAR_KERNELS
+    from .batch import DEFAULT_TOL, _norm1_scalar, _norm2_scalar
+
+    _SCALAR_KERNELS = (_norm2_scalar, _norm1_scalar, DEFAULT_TOL)
+    return _SCALAR_KERNELS
+
+
 def _allocate_fast(
     robot: Any, x: object, force: object, method: str, t_min: object, t_max: object,
     verify_tol: object,
@@ -685,8 +698,7 @@ def _allocate_fast(
     if not (x0 - x0 == 0.0 and x1 - x1 == 0.0 and f0 - f0 == 0.0 and f1 - f1 == 0.0
             and lo - lo == 0.0 and 0.0 <= lo <= hi):
         return None
-    from .batch import DEFAULT_TOL, _norm1_scalar, _norm2_scalar
-
+    kernels = _SCALAR_KERNELS or _load_scalar_kernels()
     A = anchors.tolist()
     n = len(A)
     amax = max(max(abs(a), abs(b)) for a, b in A) or 1.0
@@ -701,14 +713,14 @@ def _allocate_fast(
     los, his = [lo] * n, [hi] * n
     start = time.perf_counter()
     if method == "qp":
-        got = _norm2_scalar(s0, s1, f0, f1, los, his, None, None, DEFAULT_TOL)
+        got = kernels[0](s0, s1, f0, f1, los, his, None, None, kernels[2])
         if got is None:
             return None
         t, l0, l1, it = got
         obj = math.fsum(v * v for v in t)
         extras = {"dual": np.array([[l0, l1]]), "iterations": np.array([it])}
     else:
-        got = _norm1_scalar(s0, s1, f0, f1, los, his, [1.0] * n, DEFAULT_TOL)
+        got = kernels[1](s0, s1, f0, f1, los, his, [1.0] * n, kernels[2])
         if got is None:
             return None
         t, l0, l1 = got
