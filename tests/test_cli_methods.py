@@ -9,6 +9,7 @@ import json
 
 import numpy as np
 import pytest
+from reports import row, table
 
 from cddr_opt import CableRobot, allocate
 from cddr_opt.allocation import core
@@ -22,16 +23,6 @@ ARGV = ["methods", "--seed", "7", "--n-random", "20", "--n-edge", "8", "--n-infe
 
 def workloads(robot: CableRobot):
     return methods_workloads(robot, **SIZES)
-
-
-def table(rep: dict, name: str) -> list[dict]:
-    (t,) = [t for t in rep["tables"] if t["name"] == name]
-    return t["rows"]
-
-
-def row(rows: list[dict], **match) -> dict:
-    (r,) = [r for r in rows if all(r[k] == v for k, v in match.items())]
-    return r
 
 
 def feasible_3cable(robot: CableRobot, w) -> np.ndarray:

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from reports import row, table
 
 from cddr_opt import CableRobot, allocate
 from cddr_opt.bench.cli import main
@@ -31,16 +32,6 @@ def run_json(tmp_path: Path, *argv: str) -> dict:
     out = tmp_path / "paper.json"
     assert main(["paper", *argv, "--format", "json", "--out", str(out)]) == 0
     return json.loads(out.read_text())
-
-
-def table(rep: dict, name: str) -> list[dict]:
-    (t,) = [t for t in rep["tables"] if t["name"] == name]
-    return t["rows"]
-
-
-def row(rows: list[dict], **match) -> dict:
-    (r,) = [r for r in rows if all(r[k] == v for k, v in match.items())]
-    return r
 
 
 def claim(rep: dict, start: str) -> dict:
