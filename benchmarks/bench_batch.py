@@ -15,18 +15,21 @@ random unit forces and ``t_min = 0.1 N``, ``t_max = 10 N``, it times in one run:
   full-size call (tracemalloc) and the latency of single-pose ``allocate`` calls.
 
 Run ``python benchmarks/bench_batch.py [--n-poses 1000000] [--quick]``; it prints Markdown
-tables (copied into ``benchmarks/README.md``). Timings of the kernels, the geometry, whole
-``allocate`` calls and the cheap
-per-pose loops (DAQP, qpsolvers) are the best of ``--repeats`` runs; proxsuite and cvxpy run
-once.
+tables and writes its rows (``section``: kernels, alternatives, checks, trajectories) with
+:func:`results_io.write_results` to ``benchmarks/results/batch.json``, from which
+``benchmarks/make_tables.py`` generates the tables of ``benchmarks/README.md``. Timings of
+the kernels, the geometry, whole ``allocate`` calls and the cheap per-pose loops (DAQP,
+qpsolvers) are the best of ``--repeats`` runs; proxsuite and cvxpy run once.
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
+import os
 import platform
 import resource
+import sys
 import time
 import tracemalloc
 import warnings
@@ -42,6 +45,10 @@ from cddr_opt.allocation.kernels.norm2 import solve_norm2
 from cddr_opt.allocation.methods.paper import pair_tensions
 from cddr_opt.allocation.methods.pinv import pinv_tensions
 from cddr_opt.allocation.problem import build_problem
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from make_tables import format_cell
+from results_io import write_results
 
 T_MIN, T_MAX = 0.1, 10.0
 #: The bounds as (1, n) rows of the square's 4 cables (the compiled kernels' shared-row form).
@@ -213,12 +220,15 @@ def trajectory_rows(repeats: int) -> list[list[str]]:
     for name, path in (("circle 1 deg", circle), ("random walk", walk)):
         for force in ((0.0, 1.0), (0.707, 0.707)):
             pb = build_problem(robot.anchors, path, force, T_MIN, T_MAX)
-            cells = [f"{name}, f = {force}", f"{pb.n_poses}"]
-            for fn in (partial(_batch_steps, pb), partial(_sequential_steps, pb, False),
-                       partial(_sequential_steps, pb, True)):
+            row = {"section": "trajectories", "case": f"{name}, f = {force}",
+                   "poses": pb.n_poses}
+            for key, fn in (("batch", partial(_batch_steps, pb)),
+                            ("cold", partial(_sequential_steps, pb, False)),
+                            ("warm", partial(_sequential_steps, pb, True))):
                 t, its = best_of(fn, repeats)
-                cells += [f"{t / pb.n_poses * 1e6:.1f}", f"{its.mean():.3f}"]
-            rows.append(cells)
+                row[f"{key}_us_per_pose"] = t / pb.n_poses * 1e6
+                row[f"{key}_mean_steps"] = float(its.mean())
+            rows.append(row)
     return rows
 
 
@@ -238,15 +248,12 @@ def _sequential_steps(pb, warm: bool) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------- report
-def table(rows: list[list[str]], head: list[str]) -> str:
+def table(rows: list[dict]) -> str:
+    """A Markdown table of ``rows`` (the keys of the first row but ``section``)."""
+    head = [k for k in dict.fromkeys(k for r in rows for k in r) if k != "section"]
     out = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
-    out += ["| " + " | ".join(r) + " |" for r in rows]
+    out += ["| " + " | ".join(format_cell(r.get(k), k) for k in head) + " |" for r in rows]
     return "\n".join(out)
-
-
-def rate(n: int, seconds: float) -> str:
-    r = n / seconds
-    return f"{r / 1e6:.2f} M" if r >= 1e6 else (f"{r / 1e3:.1f} k" if r >= 1e3 else f"{r:.0f}")
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -317,27 +324,22 @@ def main(argv: list[str] | None = None) -> None:
                    per_pose["proxsuite BatchQP, feasible poses only, QP"])
     ref_cvx = per_pose["cvxpy DPP + Clarabel loop, QP"]
 
-    rows = []
+    rows: list[dict] = []
     for name, t in times.items():
         pp = t / N
-        rows.append([name, f"{N:,}", f"{t:.3f}", rate(N, t), f"{ref_daqp / pp:.1f}x",
-                     f"{ref_prox / pp:.1f}x", f"{ref_cvx / pp:.0f}x"])
-    rows.append(["geometry: build_problem (lengths, S)", f"{N:,}", f"{t_geo:.3f}",
-                 rate(N, t_geo), "", "", ""])
+        rows.append({"section": "kernels", "case": name, "poses": N, "time_s": t,
+                     "poses_per_s": N / t, "vs_daqp": ref_daqp / pp, "vs_proxsuite": ref_prox / pp,
+                     "vs_cvxpy": ref_cvx / pp})
+    rows.append({"section": "kernels", "case": "geometry: build_problem (lengths, S)", "poses": N,
+                 "time_s": t_geo, "poses_per_s": N / t_geo})
     for method in ("qp", "lp", "paper", "pinv"):
         t_all, _ = best_of(lambda m=method: allocate(robot, x, force, m, T_MIN, T_MAX),
                            args.repeats)
-        rows.append([f"allocate(method={method!r}) end to end", f"{N:,}", f"{t_all:.3f}",
-                     rate(N, t_all), "", "", ""])
-    print("\n## Batch kernels (one call on the whole batch, best of "
-          f"{args.repeats}; ratios = baseline time per pose / kernel time per pose)\n")
-    print(table(rows, ["method", "poses", "time [s]", "poses/s", "vs DAQP direct",
-                       "vs proxsuite BatchQP", "vs cvxpy loop"]))
-
-    rows = [[name, f"{n:,}", f"{t:.3f}", f"{t / n * 1e6:.1f}", rate(n, t)]
-            for name, (n, t, _) in base.items()]
-    print("\n## Alternatives (per-pose solvers on a subset)\n")
-    print(table(rows, ["baseline", "poses", "time [s]", "us/pose", "poses/s"]))
+        rows.append({"section": "kernels", "case": f"allocate(method={method!r}) end to end",
+                     "poses": N, "time_s": t_all, "poses_per_s": N / t_all})
+    for name, (n, t, _) in base.items():
+        rows.append({"section": "alternatives", "case": name, "poses": n, "time_s": t,
+                     "us_per_pose": t / n * 1e6, "poses_per_s": n / t})
 
     # ------------------------------------------------------------ accuracy
     Tq = clarabel_reference(S[:n_ref], F[:n_ref])
@@ -353,25 +355,22 @@ def main(argv: list[str] | None = None) -> None:
     dev_d = np.nanmax(np.abs(T_daqp - sol2.tensions[sub]))
     dev_p = np.nanmax(np.abs(T_prox - sol2.tensions[:n_prox]))
     dev_c = np.nanmax(np.abs(T_cvx - sol2.tensions[:n_cvx]))
-    rows = [
-        ["min_norm2 vs Clarabel (tol 1e-13): max abs(dt) [N]", f"{n_ref:,}", f"{dev2:.2e}"],
-        ["min_norm2 status agrees with Clarabel (solved / infeasible)", f"{n_ref:,}",
-         f"{agree:.4f}"],
-        ["min_norm1 vs Clarabel LP: max abs(d objective) [N]", f"{n_ref:,}", f"{dev1_obj:.2e}"],
-        ["min_norm1 vs Clarabel LP: max abs(dt) [N]", f"{n_ref:,}", f"{dev1_t:.2e}"],
-        ["min_norm2 certificate: max relative KKT residual", f"{N:,}",
-         f"{np.nanmax(np.where(sol2.optimal, cert, np.nan)):.2e}"],
-        ["min_norm1 certificate: max relative duality gap", f"{N:,}",
-         f"{np.nanmax(np.where(sol1.optimal, lpc, np.nan)):.2e}"],
-        ["DAQP direct vs min_norm2: max abs(dt) [N]", f"{n_daqp:,}", f"{dev_d:.2e}"],
-        ["proxsuite BatchQP vs min_norm2: max abs(dt) [N]", f"{n_prox:,}", f"{dev_p:.2e}"],
-        ["cvxpy + Clarabel vs min_norm2: max abs(dt) [N]", f"{n_cvx:,}", f"{dev_c:.2e}"],
-        ["infeasible poses (exact test)", f"{N:,}", f"{int((~feas).sum()):,}"],
-        ["min_norm2 Newton steps: mean / max", f"{N:,}",
-         f"{sol2.iterations.mean():.2f} / {sol2.iterations.max()}"],
+    checks = [
+        ("min_norm2 vs Clarabel (tol 1e-13): max abs(dt) [N]", n_ref, dev2),
+        ("min_norm2 status agrees with Clarabel (solved / infeasible): share", n_ref, agree),
+        ("min_norm1 vs Clarabel LP: max abs(d objective) [N]", n_ref, dev1_obj),
+        ("min_norm1 vs Clarabel LP: max abs(dt) [N]", n_ref, dev1_t),
+        ("min_norm2 certificate: max relative KKT residual", N,
+         np.nanmax(np.where(sol2.optimal, cert, np.nan))),
+        ("min_norm1 certificate: max relative duality gap", N,
+         np.nanmax(np.where(sol1.optimal, lpc, np.nan))),
+        ("DAQP direct vs min_norm2: max abs(dt) [N]", n_daqp, dev_d),
+        ("proxsuite BatchQP vs min_norm2: max abs(dt) [N]", n_prox, dev_p),
+        ("cvxpy + Clarabel vs min_norm2: max abs(dt) [N]", n_cvx, dev_c),
+        ("infeasible poses (exact test)", N, int((~feas).sum())),
+        ("min_norm2 Newton steps: mean", N, float(sol2.iterations.mean())),
+        ("min_norm2 Newton steps: max", N, int(sol2.iterations.max())),
     ]
-    print("\n## Accuracy\n")
-    print(table(rows, ["check", "poses", "value"]))
 
     # ------------------------------------------------------------ memory and latency
     mem2 = peak_memory(lambda: solve_norm2(S, F, LO, HI))
@@ -392,37 +391,33 @@ def main(argv: list[str] | None = None) -> None:
             best = min(best, (time.perf_counter() - t0) / reps)
         return best * 1e6
 
-    rows = [
-        ["peak memory of min_norm2 on the batch (tracemalloc) [MB]", f"{N:,}", f"{mem2:.0f}"],
-        ["peak memory of min_norm1 on the batch (tracemalloc) [MB]", f"{N:,}", f"{mem1:.0f}"],
-        ["peak memory of allocate(robot, x, f, 'qp') on the batch: geometry, kernel, checks, "
-         "Allocation [MB]", f"{N:,}", f"{mem_alloc:.0f}"],
-        ["process max RSS of this whole benchmark (everything it keeps) [MB]", "",
-         f"{maxrss:.0f}"],
-        ["allocate(robot, x, f, method='qp'), one pose [us]", "1",
-         f"{latency(lambda: allocate(robot, x1, f1, 'qp', T_MIN, T_MAX)):.1f}"],
-        ["allocate(robot, x, f, method='lp'), one pose [us]", "1",
-         f"{latency(lambda: allocate(robot, x1, f1, 'lp', T_MIN, T_MAX)):.1f}"],
-        ["allocate(robot, x, f, method='pinv'), one pose [us]", "1",
-         f"{latency(lambda: allocate(robot, x1, f1, 'pinv', T_MIN, T_MAX)):.1f}"],
-        ["  of which build_problem [us]", "1",
-         f"{latency(lambda: build_problem(robot.anchors, x1, f1, T_MIN, T_MAX)):.1f}"],
-        ["  of which min_norm2 kernel [us]", "1",
-         f"{latency(lambda: solve_norm2(p1.S, p1.force, p1.t_min, p1.t_max)):.1f}"],
-        ["  of which min_norm1 kernel [us]", "1",
-         f"{latency(lambda: solve_linear(p1.S, p1.force, p1.t_min, p1.t_max)):.1f}"],
-        ["DAQP direct, one pose (daqp.solve) [us]", "1",
-         f"{per_pose['DAQP direct (daqp.solve), QP'] * 1e6:.1f}"],
+    checks += [
+        ("peak memory of min_norm2 on the batch (tracemalloc) [MB]", N, mem2),
+        ("peak memory of min_norm1 on the batch (tracemalloc) [MB]", N, mem1),
+        ("peak memory of allocate(robot, x, f, 'qp') on the batch: geometry, kernel, checks, "
+         "Allocation [MB]", N, mem_alloc),
+        ("process max RSS of this whole benchmark (everything it keeps) [MB]", None, maxrss),
+        ("allocate(robot, x, f, method='qp'), one pose [us]", 1,
+         latency(lambda: allocate(robot, x1, f1, 'qp', T_MIN, T_MAX))),
+        ("allocate(robot, x, f, method='lp'), one pose [us]", 1,
+         latency(lambda: allocate(robot, x1, f1, 'lp', T_MIN, T_MAX))),
+        ("allocate(robot, x, f, method='pinv'), one pose [us]", 1,
+         latency(lambda: allocate(robot, x1, f1, 'pinv', T_MIN, T_MAX))),
+        ("solve_norm2 kernel on one pose (general front end) [us]", 1,
+         latency(lambda: solve_norm2(p1.S, p1.force, p1.t_min, p1.t_max))),
+        ("solve_linear kernel on one pose (general front end) [us]", 1,
+         latency(lambda: solve_linear(p1.S, p1.force, p1.t_min, p1.t_max))),
+        ("DAQP direct, one pose (daqp.solve) [us]", 1,
+         per_pose["DAQP direct (daqp.solve), QP"] * 1e6),
     ]
-    print("\n## Memory and single-pose latency\n")
-    print(table(rows, ["measure", "poses", "value"]))
-
-    print(f"\n## Trajectories: min 2-norm, t in [{T_MIN}, {T_MAX}] N (us/pose, mean Newton "
-          "steps per pose)\n")
-    print(table(trajectory_rows(args.repeats),
-                ["path", "poses", "batch us", "batch steps", "sequential cold us", "cold steps",
-                 "sequential warm us", "warm steps"]))
-
+    rows += [{"section": "checks", "case": c, "poses": n, "value": v} for c, n, v in checks]
+    rows += trajectory_rows(args.repeats)
+    for section in ("kernels", "alternatives", "checks", "trajectories"):
+        print(f"\n## {section}\n")
+        print(table([r for r in rows if r["section"] == section]))
+    write_results("batch", rows, {"n_poses": N, "repeats": args.repeats, "seed": args.seed,
+                                  "t_min": T_MIN, "t_max": T_MAX, "quick": args.quick,
+                                  "load_average_1min": os.getloadavg()[0]})
 
 if __name__ == "__main__":
     main()
