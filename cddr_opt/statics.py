@@ -329,64 +329,94 @@ def holding_wrench(robot: CableRobot, q: ArrayLike, external: ArrayLike | None =
     return w[0] if single else w
 
 
+# ---------------------------------------------------------------------------- hyperplanes
+@njit(cache=True, nogil=True, error_model="numpy")
+def eliminate_rows(W, rows, cols, piv):  # pragma: no cover - compiled
+    """Row-reduce ``W[:rows, :cols]`` in place; False if its rank is below ``rows``.
+
+    Gaussian elimination with column pivoting: row ``r`` pivots on its largest remaining entry
+    (rank test ``1e-10``: the entries are unit vectors or moments scaled to them), so after the
+    call row ``r`` is zero in the columns ``piv[:r]`` and ``piv`` orders the pivot columns first.
+    """
+    for c in range(cols):
+        piv[c] = c
+    for r in range(rows):
+        best, bc = 0.0, -1
+        for cc in range(r, cols):
+            v = abs(W[r, piv[cc]])
+            if v > best:
+                best, bc = v, cc
+        if best <= 1e-10:
+            return False
+        tmpi = piv[r]
+        piv[r] = piv[bc]
+        piv[bc] = tmpi
+        pc = piv[r]
+        pr = W[r, pc]
+        for rr in range(r + 1, rows):
+            f = W[rr, pc] / pr
+            if f != 0.0:
+                for cc in range(r + 1, cols):
+                    W[rr, piv[cc]] -= f * W[r, piv[cc]]
+                W[rr, pc] = 0.0
+    return True
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def subset_normal(S, p, cols, W, piv, y):  # pragma: no cover - compiled
+    """Write into ``y`` the unit normal of the columns ``cols`` of ``S[p]``; False if dependent.
+
+    :func:`eliminate_rows` on the ``(m-1) x m`` matrix of the columns, then back substitution
+    with the last column free.
+    """
+    m = S.shape[1]
+    k1 = m - 1
+    for r in range(k1):
+        for c in range(m):
+            W[r, c] = S[p, c, cols[r]]
+    if not eliminate_rows(W, k1, m, piv):
+        return False
+    for c in range(m):
+        y[c] = 0.0
+    y[piv[m - 1]] = 1.0
+    for r in range(k1 - 1, -1, -1):
+        acc = W[r, piv[m - 1]]
+        for cc in range(r + 1, k1):
+            acc += W[r, piv[cc]] * y[piv[cc]]
+        y[piv[r]] = -acc / W[r, piv[r]]
+    nrm = 0.0
+    for c in range(m):
+        nrm += y[c] * y[c]
+    nrm = np.sqrt(nrm)
+    for c in range(m):
+        y[c] /= nrm
+    return True
+
+
+def column_subsets(n: int, k: int) -> NDArray[np.int64]:
+    """Every ``k``-subset of ``range(n)`` in lexicographic order, as rows of an int array."""
+    rows = list(combinations(range(n), k))
+    return np.array(rows, dtype=np.int64).reshape(len(rows), k)
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def _closure_kernel(S, subsets, tol, out):  # pragma: no cover - compiled
-    """Wrench closure by enumeration of the candidate extreme rays of ``{y: S^T y >= 0}``."""
+    """Wrench closure by enumeration of the candidate extreme rays of ``{y: S^T y >= 0}``.
+
+    Each ``m - 1`` columns of ``S`` of full rank span a hyperplane; its normal ``y``
+    (:func:`subset_normal`) or ``-y`` is a ray of the cone when every column lies on one side
+    of it (within ``tol``): then the columns do not positively span the wrench space.
+    """
     N, m, n = S.shape
     K = subsets.shape[0]
-    k1 = m - 1
-    W = np.empty((k1, m))
+    W = np.empty((max(m - 1, 1), m))
     y = np.empty(m)
     piv = np.empty(m, dtype=np.int64)
     for p in range(N):
         closed = True
         for s in range(K):
-            # rows of W: the columns of S in the subset; y spans their orthogonal complement
-            for r in range(k1):
-                for c in range(m):
-                    W[r, c] = S[p, c, subsets[s, r]]
-            # Gaussian elimination with full column pivoting on W (k1 x m)
-            for c in range(m):
-                piv[c] = c
-            rank = 0
-            for r in range(k1):
-                best, br, bc = 0.0, -1, -1
-                for rr in range(r, k1):
-                    for cc in range(r, m):
-                        v = abs(W[rr, piv[cc]])
-                        if v > best:
-                            best, br, bc = v, rr, cc
-                if best <= 1e-10:
-                    break
-                if br != r:
-                    for cc in range(m):
-                        W[r, cc], W[br, cc] = W[br, cc], W[r, cc]
-                piv[r], piv[bc] = piv[bc], piv[r]
-                pr = W[r, piv[r]]
-                for rr in range(r + 1, k1):
-                    f = W[rr, piv[r]] / pr
-                    if f != 0.0:
-                        for cc in range(m):
-                            W[rr, cc] -= f * W[r, cc]
-                rank += 1
-            if rank < k1:
+            if not subset_normal(S, p, subsets[s], W, piv, y):
                 continue  # a dependent subset spans no extreme ray
-            # back substitution with the free variable piv[m - 1] = 1
-            for c in range(m):
-                y[c] = 0.0
-            y[piv[m - 1]] = 1.0
-            for r in range(k1 - 1, -1, -1):
-                acc = W[r, piv[m - 1]]
-                for cc in range(r + 1, k1):
-                    acc += W[r, piv[cc]] * y[piv[cc]]
-                y[piv[r]] = -acc / W[r, piv[r]]
-            nrm = 0.0
-            for c in range(m):
-                nrm += y[c] * y[c]
-            nrm = np.sqrt(nrm)
-            for c in range(m):
-                y[c] /= nrm
-            # y (or -y) is a ray of the cone when every column is on one side (within tol)
             lo, hi = 0.0, 0.0
             for i in range(n):
                 v = 0.0
@@ -398,11 +428,6 @@ def _closure_kernel(S, subsets, tol, out):  # pragma: no cover - compiled
                 closed = False
                 break
         out[p] = closed
-
-
-def _subsets(n: int, k: int) -> np.ndarray:
-    rows = list(combinations(range(n), k))
-    return np.array(rows, dtype=np.int64).reshape(len(rows), k)
 
 
 def _lp_closure(S: np.ndarray, tol: float) -> bool:
@@ -487,7 +512,7 @@ def wrench_closure(robot: CableRobot, q: ArrayLike, tol: float = 1e-9,
         sub = np.flatnonzero(full)
         if sub.size:
             part = np.empty(sub.size, dtype=bool)
-            _closure_kernel(np.ascontiguousarray(S[sub]), _subsets(n, m - 1), tol, part)
+            _closure_kernel(np.ascontiguousarray(S[sub]), column_subsets(n, m - 1), tol, part)
             res[sub] = part
         out[idx] = res
     return bool(out[0]) if G.single else out

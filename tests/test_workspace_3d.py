@@ -15,7 +15,7 @@ from scipy.spatial import ConvexHull
 from cddr_opt import CableRobot, wrench_closure
 from cddr_opt import workspace as ws
 from cddr_opt.geometry import pose_geometry
-from cddr_opt.statics import holding_wrench
+from cddr_opt.statics import column_subsets, holding_wrench
 from cddr_opt.workspace import WrenchSet
 
 
@@ -276,7 +276,7 @@ def test_null_space_margin_kernel_equals_the_direct_kernel() -> None:
     got = wr._margin(S, f, robot.t_min, robot.t_max, W, None, 1e-9)
     out, found = np.empty(200), np.empty(200, dtype=bool)
     Ws = W.scaled(f)
-    wr._margin_kernel(S, wr._subsets(8, 5), robot.t_min, robot.t_max - robot.t_min,
+    wr._margin_kernel(S, column_subsets(8, 5), robot.t_min, robot.t_max - robot.t_min,
                       np.isfinite(robot.t_max), Ws.points.copy(), Ws.shape.copy(), True,
                       np.zeros((0, 6)), 1e-9, out, found)
     assert found.all()

@@ -51,7 +51,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from itertools import combinations
 from typing import TYPE_CHECKING, TypeAlias
 
 import numpy as np
@@ -60,6 +59,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..geometry import PoseGeometry, pose_geometry
 from ..models import CableRobot
+from ..statics import column_subsets, eliminate_rows, subset_normal
 
 if TYPE_CHECKING:
     #: A :class:`WrenchSet`, one wrench ``(m,)`` or listed wrenches ``(k, m)`` [N, N m].
@@ -355,69 +355,6 @@ def as_wrench_set(value: WrenchSetLike, m: int) -> WrenchSet:
 
 
 # ---------------------------------------------------------------------------- facet normals
-@njit(cache=True, nogil=True, error_model="numpy")
-def _eliminate(W, rows, cols, piv):  # pragma: no cover - compiled
-    """Row-reduce ``W[:rows, :cols]`` in place; False if its rank is below ``rows``.
-
-    Gaussian elimination with column pivoting: row ``r`` pivots on its largest remaining entry
-    (rank test ``1e-10``: the entries are unit vectors or moments scaled to them), so after the
-    call row ``r`` is zero in the columns ``piv[:r]`` and ``piv`` orders the pivot columns first.
-    """
-    for c in range(cols):
-        piv[c] = c
-    for r in range(rows):
-        best, bc = 0.0, -1
-        for cc in range(r, cols):
-            v = abs(W[r, piv[cc]])
-            if v > best:
-                best, bc = v, cc
-        if best <= 1e-10:
-            return False
-        tmpi = piv[r]
-        piv[r] = piv[bc]
-        piv[bc] = tmpi
-        pc = piv[r]
-        pr = W[r, pc]
-        for rr in range(r + 1, rows):
-            f = W[rr, pc] / pr
-            if f != 0.0:
-                for cc in range(r + 1, cols):
-                    W[rr, piv[cc]] -= f * W[r, piv[cc]]
-                W[rr, pc] = 0.0
-    return True
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _normal(S, p, cols, W, piv, y):  # pragma: no cover - compiled
-    """Write into ``y`` the unit normal of the columns ``cols`` of ``S[p]``; False if dependent.
-
-    :func:`_eliminate` on the ``(m-1) x m`` matrix of the columns, then back substitution
-    with the last column free.
-    """
-    m = S.shape[1]
-    k1 = m - 1
-    for r in range(k1):
-        for c in range(m):
-            W[r, c] = S[p, c, cols[r]]
-    if not _eliminate(W, k1, m, piv):
-        return False
-    for c in range(m):
-        y[c] = 0.0
-    y[piv[m - 1]] = 1.0
-    for r in range(k1 - 1, -1, -1):
-        acc = W[r, piv[m - 1]]
-        for cc in range(r + 1, k1):
-            acc += W[r, piv[cc]] * y[piv[cc]]
-        y[piv[r]] = -acc / W[r, piv[r]]
-    nrm = 0.0
-    for c in range(m):
-        nrm += y[c] * y[c]
-    nrm = np.sqrt(nrm)
-    for c in range(m):
-        y[c] /= nrm
-    return True
-
-
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def _normals_kernel(S, subsets, U, ok):  # pragma: no cover - compiled
     """Fill ``U (N, K, m)`` with the unit normal of each subset of columns, ``ok`` its rank."""
@@ -428,7 +365,7 @@ def _normals_kernel(S, subsets, U, ok):  # pragma: no cover - compiled
         piv = np.empty(m, dtype=np.int64)
         y = np.empty(m)
         for s in range(K):
-            ok[p, s] = _normal(S, p, subsets[s], W, piv, y)
+            ok[p, s] = subset_normal(S, p, subsets[s], W, piv, y)
             for c in range(m):
                 U[p, s, c] = y[c] if ok[p, s] else 0.0
 
@@ -465,7 +402,7 @@ def _support_w(y, sign, Wp, WL, ellipsoid, shift, p):  # pragma: no cover - comp
 def _null_setup(S, p, Nb, M, E, G, piv, z):  # pragma: no cover - compiled
     """Null-space basis ``Nb (n, r)`` of ``S[p]`` and ``M = (S S^T)^-1 S``; False if rank < m.
 
-    ``Nb`` by :func:`_eliminate` and back substitution, ``M``
+    ``Nb`` by :func:`~cddr_opt.statics.eliminate_rows` and back substitution, ``M``
     by a Cholesky factorisation of ``S S^T``. With them the facet normal of a subset ``J`` of
     ``m - 1`` columns is found from its complement ``C`` (``r + 1`` columns): ``a = S^T u``
     vanishes on ``J`` and lies in the row space of ``S``, i.e. ``a_C`` is orthogonal to the
@@ -476,7 +413,7 @@ def _null_setup(S, p, Nb, M, E, G, piv, z):  # pragma: no cover - compiled
     for i in range(m):
         for c in range(n):
             E[i, c] = S[p, i, c]
-    if not _eliminate(E, m, n, piv):
+    if not eliminate_rows(E, m, n, piv):
         return False
     for k in range(r):
         for c in range(n):
@@ -558,7 +495,7 @@ def _margin_null_kernel(S, comps, lo, rng, finite, Wp, WL, ellipsoid, shift, tol
                     T[0, j, k] = Nb[C[j], k]
             if r == 0:
                 aC[0] = 1.0
-            elif not _normal(T, 0, rows, Wt, pv, aC):
+            elif not subset_normal(T, 0, rows, Wt, pv, aC):
                 continue
             for c in range(m):
                 acc = 0.0
@@ -611,7 +548,7 @@ def _margin_kernel(S, subsets, lo, rng, finite, Wp, WL, ellipsoid, shift, tol,
         best = np.inf
         any_ok = False
         for s in range(K):
-            if not _normal(S, p, subsets[s], W, piv, y):
+            if not subset_normal(S, p, subsets[s], W, piv, y):
                 continue
             any_ok = True
             hp = 0.0
@@ -637,11 +574,6 @@ def _margin_kernel(S, subsets, lo, rng, finite, Wp, WL, ellipsoid, shift, tol,
         found[p] = any_ok
 
 
-def _subsets(n: int, k: int) -> NDArray[np.int64]:
-    rows = list(combinations(range(n), k))
-    return np.array(rows, dtype=np.int64).reshape(len(rows), k)
-
-
 def facet_normals(S: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.bool_],
                                          NDArray[np.int64]]:
     """Compute the candidate facet normals of ``S [t_min, t_max]^n`` by hyperplane shifting.
@@ -663,7 +595,7 @@ def facet_normals(S: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.bool_],
     """
     S = np.ascontiguousarray(S, dtype=float)
     N, m, n = S.shape
-    subsets = _subsets(n, m - 1)
+    subsets = column_subsets(n, m - 1)
     U = np.empty((N, subsets.shape[0], m))
     ok = np.empty((N, subsets.shape[0]), dtype=np.bool_)
     if N and subsets.shape[0]:
@@ -793,12 +725,12 @@ def _margin(S: NDArray[np.float64], factors: NDArray[np.float64], lo: NDArray[np
     args = (lo, rng, finite, np.ascontiguousarray(Ws.points), np.ascontiguousarray(Ws.shape),
             Ws.kind == "ellipsoid", sh, tol)
     if N and n - m + 1 < m - 1:  # through the null space: (r + 1)-subsets, r = n - m
-        _margin_null_kernel(S, _subsets(n, n - m + 1), *args, out, found)
+        _margin_null_kernel(S, column_subsets(n, n - m + 1), *args, out, found)
     todo = np.flatnonzero(~found)
     if todo.size:
         o2, f2 = np.empty(todo.size), np.empty(todo.size, dtype=np.bool_)
         sh2 = sh[todo] if sh.shape[0] else sh
-        _margin_kernel(np.ascontiguousarray(S[todo]), _subsets(n, m - 1), *args[:6], sh2, tol,
+        _margin_kernel(np.ascontiguousarray(S[todo]), column_subsets(n, m - 1), *args[:6], sh2, tol,
                        o2, f2)
         out[todo], found[todo] = o2, f2
     bad = np.flatnonzero(~found)
