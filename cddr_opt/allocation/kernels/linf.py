@@ -5,19 +5,69 @@ Exact, for any wrench dimension ``m = 1..6`` and any rank of ``S``. Each pose is
     min tau   s.t.   S t = w,   t_i - tau + s_i = 0,   t_min <= t <= t_max,   s >= 0,
     max_i t_min_i <= tau <= max_i t_max_i
 
-(``m + n`` rows, ``2 n + 1`` columns), solved by the bounded simplex of :mod:`.simplex` from the
-basis of the slacks ``s_i`` plus one artificial column per wrench row, at unit scale. The
-answer is certified like the ``lp`` kernel's (:mod:`.linear`): tensions recomputed from the
-final basis and checked on the original data, relative duality gap of the LP at most ``tol``.
-The objective reported is ``max_i t_i`` of the verified tensions. Infeasible poses get a
-verified Farkas direction from the feasibility kernel (:mod:`.feasibility`). The min-max
-optimum is rarely unique (only the largest tension is fixed): the kernel returns a vertex.
+(``m + n`` rows), solved by a bounded primal simplex that keeps only an ``m x m`` basis: the
+``n`` coupling rows are represented implicitly (a *variable upper bound* ``t_i <= tau`` in the
+sense of Schrage, 1975). At a vertex every cable is in one of five states,
 
-The maximum-margin kernel (:mod:`.margin`) has the same row structure (``m`` wrench rows plus
-one row per cable coupling it to one extra variable) and shares this module's driver
-(``kind = MARGIN``), so the two compile once, together.
+* ``LO`` / ``HI``: ``t_i`` non-basic at ``t_min_i`` / ``t_max_i`` (its slack ``s_i`` basic);
+* ``TIED``: ``t_i = tau`` (``t_i`` basic, ``s_i`` non-basic at 0);
+* ``BASIC``: ``t_i`` and ``s_i`` basic (``t_i`` a column of the reduced basis);
+* ``PIN``: ``t_i`` at a bound and ``s_i = 0``, so ``tau = t_i`` (at most one such cable),
 
-Costs: see :mod:`.linear` (the same engine; this driver compiles separately, about as long).
+and ``tau`` is basic (*free*, in the reduced basis with the aggregated column
+``a_T = sum_{TIED} s_i``), pinned by a ``PIN`` cable, or non-basic at one of its bounds.
+Substituting the tied cables leaves ``m`` rows whose basis columns are the ``BASIC`` cables'
+``s_i``, ``a_T`` when ``tau`` is free, and the artificials still basic: an ``m x m`` matrix
+``M`` whose explicit inverse is updated by one column replacement a pivot (plus an elementary
+column operation when a cable ties to or unties from the free ``tau``). Pricing is one
+product ``g = S^T y`` with ``y = M^{-T} c_M``, the ratio test runs over the cables' bounds and
+slacks, so a pivot costs ``O(m^2 + m n)`` instead of the ``(m + n) x (2 n + m + 1)`` tableau
+pass of the generic engine (:mod:`.simplex`).
+
+* Phase 1 is the box-feasibility LP ``S t = w, t_min <= t <= t_max`` (``tau`` absent, i.e.
+  ``+inf``) from one artificial column per row, minimising their sum; a positive optimum is
+  infeasibility, and its duals ``y`` a Farkas direction (checked on the original data,
+  :func:`~.simplex.farkas_margin`; if that check fails, the feasibility kernel's
+  :func:`~.feasibility.certify_infeasible` decides). Artificials that leave never re-enter;
+  those left basic at zero (rank-deficient ``S``) stay, fixed at zero.
+* Phase 2 starts from ``tau = max_i t_i`` of the phase-1 vertex (the cable attaining it tied,
+  pinned, or ``tau`` at a bound) and minimises ``tau``.
+* Dantzig pricing and a two-pass Harris ratio test (largest pivot among the near-ties); after
+  ``2 (m + n) + 2`` degenerate pivots in a phase, Bland's rule (smallest index among the
+  variables ``t_1..t_n, s_1..s_n, tau, artificials``, exact ratio test), which cannot cycle.
+  Every phase is capped at :func:`~.feasibility.max_pivots` pivots (status ``FAILED``, never
+  reached in the tests): a bounded number of steps.
+
+Certificate, checked before a pose is called ``OPTIMAL``: the values and duals are recomputed
+from a fresh ``M`` built from the original (scaled) data (two steps of iterative refinement
+with the updated inverse); the tensions are checked on the original data
+(:func:`~.simplex.check_tensions`) and the objective reported is ``max_i t_i`` of the checked
+tensions; the duals ``(y, u)`` of the full LP (``u_i = -s_i . y`` for tied cables, clipped to
+``u <= 0``, so that any rounding still gives a valid bound) give the LP's dual bound, and the
+relative duality gap ``(max_i t_i - dual bound) / scale`` must be at most ``tol`` with no dual
+infeasibility above ``tol``. The min-max optimum is rarely unique (only the largest tension is
+fixed): the kernel returns a vertex.
+
+Costs (2-core shared machine, numba 0.68, load average about 3 while measuring): CPU time
+per pose on one thread, best of 3, in one run of ``/tmp``-style timing over 40,000 poses of each
+``benchmarks/bench_kernels_lp.py`` workload, against the former driver (the ``(m + n)``-row LP
+on the generic tableau simplex of :mod:`.simplex`); statuses identical on every pose, optima
+within 7e-14 relative:
+
+==========================  ==================  ==================
+workload                    before [us / pose]  after [us / pose]
+==========================  ==================  ==================
+m = 2, n = 4 (square)       1.85 (3.7 pivots)   0.66 (2.4 pivots)
+m = 3, n = 8 (spidar)       5.37 (7.5 pivots)   2.06 (5.3 pivots)
+m = 6, n = 8 (cogiro)       9.22 (10.4 pivots)  3.93 (7.3 pivots)
+==========================  ==================  ==================
+
+* compilation: one compiled driver (run-time ``m`` and ``n``: one compilation serves every
+  wrench dimension), on the first call, cached on disk (``cache=True``). A cold first call in
+  a fresh process and cache costs about 50 s of CPU time under that load, most of it the
+  shared pieces it links (the input check and the feasibility kernel's phase 1 behind
+  :func:`~.feasibility.certify_infeasible`; the former driver: 49 s the same way); cached
+  load in a later process: about 0.3 s of CPU time for the first call.
 """
 
 from __future__ import annotations
@@ -26,146 +76,669 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike
 
-from ..status import FAILED, OPTIMAL, UNVERIFIED
-from .feasibility import _check_tol, certify_infeasible, max_pivots
+from ..status import FAILED, INFEASIBLE, OPTIMAL, UNVERIFIED
+from .feasibility import FARKAS_EPS, _check_tol, certify_infeasible, max_pivots
 from .result import KernelResult
 from .simplex import (
     DEFAULT_TOL,
-    INFEASIBLE_P1,
-    OPTIMAL_LP,
     as_batch,
     check_tensions,
+    farkas_margin,
     pose_scales,
     run_kernel,
     scratch,
-    simplex,
     store,
 )
 
-__all__ = ["LINF", "MARGIN", "solve_linf"]
+__all__ = ["solve_linf"]
 
-#: Driver kinds: the min-max LP and the maximum-margin LP.
-LINF = 0
-MARGIN = 1
+# cable states
+_LO = 0
+_HI = 1
+_TIED = 2
+_BASIC = 3
+_PIN = 4
+# states of tau: absent (phase 1), basic in M, non-basic at a bound, pinned by a PIN cable
+_TNONE = 0
+_TFREE = 1
+_TLO = 2
+_THI = 3
+_TPIN = 4
+# entering variables: t_q (from LO/HI), s_q (untie a TIED cable), tau, t_d and s_d of the PIN
+_ET = 0
+_ES = 1
+_ETAU = 2
+_EPT = 3
+_EPS = 4
+#: Slot kind of the free ``tau`` column in ``M`` (cables are ``j >= 0``, artificials
+#: ``-2 - k``).
+_KTAU = -1
 
-
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _setup(kind, S, w, lo, hi, p, pb, m, n, inv_s, inv_t, A, b, lb, ub, c, basis, atup):
-    """Write pose ``p``'s min-max (``LINF``) or margin (``MARGIN``) LP at unit scale.
-
-    Columns: the ``n`` cables (``t``, or ``v = t - t_min - s`` for the margin), the extra
-    variable (``tau`` or ``s``) and the ``n`` slacks, basic at the start.
-    """
-    r = m + n
-    nc = 2 * n + 1
-    for k in range(r):
-        for j in range(nc):
-            A[k, j] = 0.0
-    extra_lo = -np.inf
-    extra_hi = -np.inf if kind == LINF else np.inf
-    for j in range(n):
-        if kind == LINF:
-            lb[j] = lo[pb, j] * inv_t
-            ub[j] = hi[pb, j] * inv_t
-            extra_lo = max(extra_lo, lb[j])
-            extra_hi = max(extra_hi, ub[j])
-        else:
-            lb[j] = 0.0
-            ub[j] = (hi[pb, j] - lo[pb, j]) * inv_t
-            extra_hi = min(extra_hi, 0.5 * ub[j])
-        atup[j] = False
-        c[j] = 0.0
-    for k in range(m):
-        row = 0.0
-        rhs = w[p, k] * inv_s * inv_t
-        for j in range(n):
-            a = S[p, k, j] * inv_s
-            A[k, j] = a
-            row += a
-            rhs -= a * (lo[pb, j] * inv_t)
-        if kind == LINF:
-            b[k] = w[p, k] * inv_s * inv_t
-        else:  # S (t_min + s 1 + v) = w
-            A[k, n] = row
-            b[k] = rhs
-        basis[k] = -1
-    lb[n] = extra_lo if kind == LINF else 0.0
-    ub[n] = extra_hi
-    c[n] = 1.0 if kind == LINF else -1.0
-    atup[n] = False
-    for i in range(n):
-        A[m + i, i] = 1.0
-        A[m + i, n] = -1.0 if kind == LINF else 2.0  # t_i - tau + s_i = 0; v_i + 2 s + q_i = D_i
-        A[m + i, n + 1 + i] = 1.0
-        b[m + i] = 0.0 if kind == LINF else ub[i]
-        lb[n + 1 + i] = 0.0
-        ub[n + 1 + i] = np.inf
-        c[n + 1 + i] = 0.0
-        atup[n + 1 + i] = False
-        basis[m + i] = n + 1 + i
+#: Pivot tolerance on the direction's entries (unit scale).
+_PIV_TOL = 1e-9
+#: Reduced-cost tolerance (unit scale).
+_DUAL_TOL = 1e-11
+#: Harris primal feasibility tolerance of the ratio test (unit scale).
+_FEAS_TOL = 1e-12
+#: A step below this counts as degenerate.
+_DEGEN_STEP = 1e-13
+#: Relative residual of the final solves below which no (further) refinement step is taken.
+_REFINE_RES = 1e-13
+#: Smallest pivot accepted in a column replacement of the basis inverse.
+_REPL_TOL = 1e-12
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def tau_range(kind, S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, its, cert,
-              farkas):
-    """Poses ``p0 <= p < p1`` of a min-max or margin batch on one thread.
+def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, its, cert,
+                farkas):
+    """Poses ``p0 <= p < p1`` of a min-max batch on one thread (see the module docstring).
 
-    (The per-pose code is written out in the loop rather than called, as in
-    :mod:`.linear`: passing the scratch arrays to a call costs a quarter of the solve.)
+    The per-pose code is written out in the loop (passing scratch arrays to a call costs
+    reference counting, ~0.3 us a call).
     """
     m = S.shape[1]
     n = S.shape[2]
-    r = m + n
-    nc = 2 * n + 1
-    A, b, lb, ub, c, basis, atup, T, beta, pos, d, cw, x, y, M, piv, sgn = scratch(r, nc)
-    F = scratch(m, n)
-    zero = np.zeros((1, n))
+    At = np.empty((n, m))  # S^T at unit scale (contiguous columns of S)
+    b = np.empty(m)
+    lb = np.empty(n)
+    ub = np.empty(n)
     t = np.empty(n)
+    dt = np.empty(n)
+    g = np.empty(n)
+    st = np.empty(n, dtype=np.int64)
+    slot_of = np.empty(n, dtype=np.int64)
+    kind = np.empty(m, dtype=np.int64)
+    xs = np.empty(m)
+    dxs = np.empty(m)
+    sgn = np.empty(m)
+    Minv = np.empty((m, m))
+    Mf = np.empty((m, m))
+    aT = np.empty(m)
+    y = np.empty(m)
+    col = np.empty(m)
+    alpha = np.empty(m)
+    rhs = np.empty(m)
+    res = np.empty(m)
+    lim_ex = np.empty(2 * n + 1 + m)
+    lim_piv = np.empty(2 * n + 1 + m)
+    lim_c = np.empty(2 * n + 1 + m, dtype=np.int64)
+    lim_up = np.empty(2 * n + 1 + m, dtype=np.bool_)
+    to = np.empty(n)
     lam = np.empty(m)
     z = np.empty(m)
+    F = scratch(m, n)
+    zero = np.zeros((1, n))
     shared = lo.shape[0] == 1
-    sign = 1.0 if kind == LINF else -1.0  # the margin is minus the LP's optimum
     for p in range(p0, p1):
         pb = 0 if shared else p
         s_s, s_t = pose_scales(S, w, lo, hi, p, pb, m, n)
         inv_s = 1.0 / s_s
-        _setup(kind, S, w, lo, hi, p, pb, m, n, inv_s, 1.0 / s_t, A, b, lb, ub, c, basis, atup)
-        out, it, viol, gap, dinf = simplex(A, b, lb, ub, c, basis, atup, r, nc, m, tol, max_iter,
-                                           T, beta, pos, d, cw, x, y, M, piv, sgn)
-        st = FAILED
+        inv_t = 1.0 / s_t
+        tau_lo = -np.inf
+        tau_hi = -np.inf
+        for j in range(n):
+            lb[j] = lo[pb, j] * inv_t
+            ub[j] = hi[pb, j] * inv_t
+            tau_lo = max(tau_lo, lb[j])
+            tau_hi = max(tau_hi, ub[j])
+            st[j] = _LO
+            t[j] = lb[j]
+        # phase-1 start: cables at t_min, one artificial (sign sgn_k) per row
+        for k in range(m):
+            r0 = w[p, k] * inv_s * inv_t
+            b[k] = r0
+            for j in range(n):
+                a = S[p, k, j] * inv_s
+                At[j, k] = a
+                r0 -= a * lb[j]
+            sgn[k] = 1.0 if r0 >= 0.0 else -1.0
+            xs[k] = abs(r0)
+            kind[k] = -2 - k
+            aT[k] = 0.0
+            for i in range(m):
+                Minv[k, i] = 0.0
+            Minv[k, k] = sgn[k]
+        tstate = _TNONE
+        r_tau = -1
+        pin = -1  # the PIN cable, if any
+        pin_up = False
+        tau = 0.0
+        phase = 1
+        bland = False
+        degenerate = 0
+        npiv = 0
+        it_phase = 0
+        out = -1  # 0 optimal, 1 infeasible, 2 failed
+        for _ in range(2 * max_iter + 2):
+            # ---------------------------------------------------------------- duals, pricing
+            ynz = False
+            for k in range(m):
+                s = 0.0
+                if phase == 1:
+                    for r in range(m):
+                        if kind[r] <= -2:
+                            s += Minv[r, k]
+                elif tstate == _TFREE:
+                    s = Minv[r_tau, k]
+                y[k] = s
+                if s != 0.0:
+                    ynz = True
+            sum_t = 0.0
+            for j in range(n):
+                s = 0.0
+                if ynz:
+                    for k in range(m):
+                        s += At[j, k] * y[k]
+                g[j] = s
+                if st[j] == _TIED:
+                    sum_t += s
+            u_pin = sum_t - 1.0  # the PIN cable's coupling dual (phase 2: c_tau = 1)
+            q = -1
+            etype = -1
+            dirn = 0.0
+            best = 0.0
+            bidx = 1 << 30
+            for j in range(n):
+                sj = st[j]
+                if sj == _LO or sj == _HI:
+                    if not ub[j] > lb[j]:
+                        continue
+                    v, ix, e = (g[j] if sj == _LO else -g[j]), j, _ET
+                    dj = 1.0 if sj == _LO else -1.0
+                elif sj == _TIED:
+                    v, ix, e, dj = -g[j], n + j, _ES, 1.0
+                else:
+                    continue
+                if v > _DUAL_TOL and ((bland and ix < bidx) or (not bland and v > best)):
+                    best, bidx = v, ix
+                    q, etype, dirn = j, e, dj
+            if pin >= 0:  # the pinned cable: t_d leaves its bound or s_d its zero
+                dd = -g[pin] - u_pin
+                v = dd if pin_up else -dd
+                if (ub[pin] > lb[pin] and v > _DUAL_TOL
+                        and ((bland and pin < bidx) or (not bland and v > best))):
+                    best, bidx = v, pin
+                    q, etype, dirn = pin, _EPT, (-1.0 if pin_up else 1.0)
+                v = u_pin
+                if v > _DUAL_TOL and ((bland and n + pin < bidx) or (not bland and v > best)):
+                    best, bidx = v, n + pin
+                    q, etype, dirn = pin, _EPS, 1.0
+            if tstate == _TLO or tstate == _THI:
+                dtau_rc = 1.0 - sum_t
+                v = -dtau_rc if tstate == _TLO else dtau_rc
+                if v > _DUAL_TOL and tau_hi > tau_lo and ((bland and 2 * n < bidx)
+                                                          or (not bland and v > best)):
+                    q, etype = -1, _ETAU
+                    dirn = 1.0 if tstate == _TLO else -1.0
+            if etype < 0:
+                if phase == 2:
+                    out = 0
+                    break
+                # end of phase 1: feasible iff the basic artificials are at rounding level
+                infeas = 0.0
+                scale = 0.0
+                for k in range(m):
+                    scale += abs(b[k])
+                    if kind[k] <= -2:
+                        infeas += abs(xs[k])
+                for j in range(n):
+                    s = 0.0
+                    for k in range(m):
+                        s += abs(At[j, k])
+                    scale += s * abs(t[j])
+                if not infeas <= tol * scale:
+                    out = 1
+                    break
+                # phase 2 from tau = max_j t_j
+                jmax = 0
+                for j in range(n):
+                    if t[j] > t[jmax] or (t[j] == t[jmax] and st[j] == _BASIC
+                                          and st[jmax] != _BASIC):
+                        jmax = j
+                tau = t[jmax]
+                if st[jmax] == _BASIC:
+                    st[jmax] = _TIED
+                    r_tau = slot_of[jmax]
+                    kind[r_tau] = _KTAU
+                    for k in range(m):
+                        aT[k] = At[jmax, k]
+                    tstate = _TFREE
+                elif st[jmax] == _LO or tau <= tau_lo:
+                    tau = tau_lo
+                    tstate = _TLO
+                elif tau >= tau_hi:
+                    tau = tau_hi
+                    tstate = _THI
+                else:
+                    st[jmax] = _PIN
+                    pin = jmax
+                    pin_up = True
+                    tstate = _TPIN
+                phase = 2
+                bland = False
+                degenerate = 0
+                it_phase = 0
+                continue
+            if it_phase >= max_iter:
+                out = 2
+                break
+            # ---------------------------------------------------------------- direction
+            for k in range(m):
+                if etype == _ET:
+                    col[k] = At[q, k]
+                elif etype == _ES:
+                    col[k] = -At[q, k]
+                elif etype == _EPT:
+                    col[k] = At[q, k] + aT[k]
+                else:
+                    col[k] = aT[k]
+            for r in range(m):
+                s = 0.0
+                for k in range(m):
+                    s += Minv[r, k] * col[k]
+                alpha[r] = s
+                dxs[r] = -dirn * s
+            if tstate == _TFREE:
+                dtau = dxs[r_tau]
+            elif etype == _ETAU or etype == _EPT or etype == _EPS:
+                dtau = dirn
+            else:
+                dtau = 0.0
+            for j in range(n):
+                sj = st[j]
+                if sj == _BASIC:
+                    dt[j] = dxs[slot_of[j]]
+                elif sj == _TIED:
+                    dt[j] = dtau - 1.0 if (etype == _ES and j == q) else dtau
+                elif j == q and (etype == _ET or etype == _EPT):
+                    dt[j] = dirn
+                else:
+                    dt[j] = 0.0
+            if etype == _ET or etype == _EPT:
+                rng = ub[q] - lb[q]
+            elif etype == _ETAU:
+                rng = tau_hi - tau_lo
+            else:
+                rng = np.inf
+            # ---------------------------------------------------------------- ratio test
+            # constraints c: t_j bounds (c < n), s_j >= 0 (n <= c < 2n), tau (2n),
+            # artificial in slot r (2n + 1 + r); two Harris passes or one Bland pass
+            # one pass stores each blocking constraint's exact step and pivot size; Harris's
+            # bound (the smallest step with every value within _FEAS_TOL) and the choice follow
+            nb = 0
+            thmax = rng
+            for c in range(2 * n + 1 + m):
+                if c < n:
+                    sj = st[c]
+                    if sj != _BASIC and sj != _TIED:
+                        continue
+                    v, rate, bl, bh = t[c], dt[c], lb[c], ub[c]
+                elif c < 2 * n:
+                    j = c - n
+                    sj = st[j]
+                    if phase == 1 or sj == _TIED or sj == _PIN:
+                        continue
+                    v, rate, bl, bh = tau - t[j], dtau - dt[j], 0.0, np.inf
+                elif c == 2 * n:
+                    if tstate != _TFREE and tstate != _TPIN:
+                        continue
+                    v, rate, bl, bh = tau, dtau, tau_lo, tau_hi
+                else:
+                    r = c - 2 * n - 1
+                    if kind[r] > -2:
+                        continue
+                    v, rate, bl = xs[r], dxs[r], 0.0
+                    bh = np.inf if phase == 1 else 0.0
+                if rate < -_PIV_TOL:
+                    inv = -1.0 / rate
+                    ex = (v - bl) * inv
+                elif rate > _PIV_TOL and bh < np.inf:
+                    inv = 1.0 / rate
+                    ex = (bh - v) * inv
+                else:
+                    continue
+                lim_ex[nb] = ex
+                lim_piv[nb] = abs(rate)
+                lim_c[nb] = c
+                lim_up[nb] = rate > 0.0
+                nb += 1
+                sl = ex + _FEAS_TOL * inv
+                if sl < thmax:
+                    thmax = sl
+            lv = -1
+            up = False
+            theta = rng
+            if bland:  # the exact smallest step, ties to the smallest index (stored first)
+                for i in range(nb):
+                    ex = max(lim_ex[i], 0.0)
+                    if ex < theta:
+                        theta = ex
+                        lv = lim_c[i]
+                        up = lim_up[i]
+            elif rng > thmax:  # a constraint blocks first: the largest pivot within Harris's
+                amax = 0.0
+                for i in range(nb):
+                    if lim_ex[i] <= thmax and lim_piv[i] > amax:
+                        amax = lim_piv[i]
+                        theta = lim_ex[i]
+                        lv = lim_c[i]
+                        up = lim_up[i]
+            if theta == np.inf:
+                out = 2  # unbounded direction: impossible for these LPs (numerical trouble)
+                break
+            if theta < 0.0:
+                theta = 0.0
+            # ---------------------------------------------------------------- move
+            for j in range(n):
+                if dt[j] != 0.0:
+                    t[j] += theta * dt[j]
+            tau += theta * dtau
+            for r in range(m):
+                if kind[r] <= -2:
+                    xs[r] += theta * dxs[r]
+            # ---------------------------------------------------------------- new states
+            was_free = tstate == _TFREE
+            pin_was_up = pin_up
+            leave = -1  # slot of M that changes
+            newcol = -3  # its new column: a cable, or _KTAU
+            own = False  # the entering cable's own pair pivots (no slot changes)
+            pre = -1  # a BASIC cable tying to the free tau (a column operation first)
+            newpin = -1
+            tau_out = False
+            if lv < 0:  # bound flip of the entering variable
+                if etype == _ET:
+                    st[q] = _HI if dirn > 0.0 else _LO
+                    t[q] = ub[q] if dirn > 0.0 else lb[q]
+                elif etype == _ETAU:
+                    tstate = _THI if dirn > 0.0 else _TLO
+                    tau = tau_hi if dirn > 0.0 else tau_lo
+                else:  # _EPT: the pinned cable to its other bound
+                    pin_up = dirn > 0.0
+                    t[q] = ub[q] if pin_up else lb[q]
+                    tau = t[q]
+            else:
+                if lv < n:  # t_j reaches a bound
+                    j = lv
+                    bnd = ub[j] if up else lb[j]
+                    t[j] = bnd
+                    if st[j] == _BASIC:
+                        st[j] = _HI if up else _LO
+                        leave = slot_of[j]
+                    else:  # a tied cable
+                        for k in range(m):
+                            aT[k] -= At[j, k]
+                        if j == q and etype == _ES:
+                            st[j] = _HI if up else _LO
+                            own = True
+                        else:
+                            st[j] = _PIN
+                            newpin = j
+                            pin_up = up
+                            tau = bnd
+                elif lv < 2 * n:  # s_j reaches 0: t_j = tau
+                    j = lv - n
+                    if st[j] == _BASIC:
+                        st[j] = _TIED
+                        for k in range(m):
+                            aT[k] += At[j, k]
+                        leave = slot_of[j]
+                        if was_free:
+                            pre = j
+                    elif j == q and etype == _ET:
+                        st[j] = _TIED
+                        for k in range(m):
+                            aT[k] += At[j, k]
+                        own = True
+                    else:  # a cable at a bound meets tau
+                        pin_up = st[j] == _HI
+                        st[j] = _PIN
+                        newpin = j
+                        tau = t[j]
+                elif lv == 2 * n:  # tau reaches a bound
+                    tau = tau_hi if up else tau_lo
+                    tau_out = True
+                    if was_free:
+                        leave = r_tau
+                else:
+                    leave = lv - 2 * n - 1
+                    xs[leave] = 0.0
+                if newpin >= 0 and was_free:
+                    leave = r_tau
+                if not own:
+                    if etype == _ET or etype == _ES:
+                        st[q] = _BASIC
+                        newcol = q
+                        if etype == _ES:
+                            for k in range(m):
+                                aT[k] -= At[q, k]
+                    else:
+                        if etype == _EPT:
+                            st[q] = _TIED
+                            for k in range(m):
+                                aT[k] += At[q, k]
+                        elif etype == _EPS:
+                            st[q] = _HI if pin_was_up else _LO
+                        if not tau_out and newpin < 0:
+                            newcol = _KTAU
+                if etype == _EPT or etype == _EPS:
+                    pin = -1
+                if tau_out:
+                    tstate = _THI if up else _TLO
+                elif newpin >= 0:
+                    tstate = _TPIN
+                    pin = newpin
+                elif etype == _ETAU or etype == _EPT or etype == _EPS:
+                    tstate = _TFREE
+                # ------------------------------------------------------------ update M^-1
+                ok = True
+                if pre >= 0:
+                    sp = slot_of[pre]
+                    for k in range(m):
+                        Minv[sp, k] -= Minv[r_tau, k]
+                if own:
+                    if tstate == _TFREE:
+                        newcol = _KTAU
+                        leave = r_tau
+                if (leave >= 0) != (newcol != -3):
+                    ok = False
+                elif leave >= 0:
+                    for k in range(m):
+                        col[k] = aT[k] if newcol == _KTAU else At[newcol, k]
+                    for r in range(m):
+                        s = 0.0
+                        for k in range(m):
+                            s += Minv[r, k] * col[k]
+                        alpha[r] = s
+                    pv = alpha[leave]
+                    if not abs(pv) > _REPL_TOL:
+                        ok = False
+                    else:
+                        inv = 1.0 / pv
+                        for k in range(m):
+                            Minv[leave, k] *= inv
+                        for r in range(m):
+                            if r != leave:
+                                f = alpha[r]
+                                if f != 0.0:
+                                    for k in range(m):
+                                        Minv[r, k] -= f * Minv[leave, k]
+                        kind[leave] = newcol
+                        if newcol == _KTAU:
+                            r_tau = leave
+                        else:
+                            slot_of[newcol] = leave
+                    if ok and etype == _ES and was_free and tstate == _TFREE and not own:
+                        sq = slot_of[q]
+                        for k in range(m):
+                            Minv[sq, k] += Minv[r_tau, k]
+                if not ok:
+                    out = 2
+                    break
+                if tstate != _TFREE:
+                    r_tau = -1
+            for j in range(n):
+                if st[j] == _TIED:
+                    t[j] = tau
+            npiv += 1
+            it_phase += 1
+            if theta <= _DEGEN_STEP:
+                degenerate += 1
+                if degenerate > 2 * (m + n) + 2:
+                    bland = True
+        # -------------------------------------------------------------------- answer
+        st_p = FAILED
         ob = np.nan
         ce = np.nan
-        if out == OPTIMAL_LP:
+        if out == 0:
+            # recompute on a fresh M: x_M = M^-1 (b - contributions of the non-basic part)
+            for k in range(m):
+                aT[k] = 0.0
             for j in range(n):
-                t[j] = x[j] * s_t if kind == LINF else lo[pb, j] + (x[n] + x[j]) * s_t
-            ok, _ = check_tensions(S, w, lo, hi, t, p, pb, m, n, s_t, tol)
-            st = UNVERIFIED
-            if ok and viol <= tol and gap <= tol and dinf <= tol:
-                st = OPTIMAL
-                ce = gap
-                ob = -np.inf if kind == LINF else np.inf
-                for j in range(n):
-                    if kind == LINF:
-                        ob = max(ob, t[j])
-                    else:
-                        ob = min(ob, t[j] - lo[pb, j], hi[pb, j] - t[j])
+                if st[j] == _TIED:
+                    for k in range(m):
+                        aT[k] += At[j, k]
+            for r in range(m):
+                c0 = kind[r]
                 for k in range(m):
-                    lam[k] = sign * sgn[k] * y[k] * inv_s
-        elif out == INFEASIBLE_P1:
-            st, ce, it2 = certify_infeasible(S, w, lo, hi, zero, p, pb, m, n, tol, max_iter, F,
-                                             t, z)
-            it += it2
-        store(p, st, ob, ce, it, t, lam, z, m, n, T_out, status, obj, dual, its, cert, farkas)
-
-
-def solve_tau(kind: int, S: ArrayLike, w: ArrayLike, lo: ArrayLike, hi: ArrayLike,
-              tol: float) -> KernelResult:
-    """Validate the inputs and run the min-max (``LINF``) or margin (``MARGIN``) kernel."""
-    tol = _check_tol(tol)
-    S_a, w_a, lo_a, hi_a, _ = as_batch(S, w, lo, hi, finite_hi=kind == MARGIN)
-    N, m, n = S_a.shape
-    args = (kind, S_a, w_a, lo_a, hi_a, tol, max_pivots(m + n, 2 * n + 1))
-    return run_kernel(tau_range, args, N, m, n)
+                    if c0 >= 0:
+                        Mf[k, r] = At[c0, k]
+                    elif c0 == _KTAU:
+                        Mf[k, r] = aT[k]
+                    else:
+                        Mf[k, r] = sgn[k] if k == -2 - c0 else 0.0
+            for k in range(m):
+                s = b[k]
+                for j in range(n):
+                    sj = st[j]
+                    if sj == _LO or sj == _HI or sj == _PIN:
+                        s -= At[j, k] * t[j]
+                    elif sj == _TIED and tstate != _TFREE:
+                        s -= At[j, k] * tau
+                rhs[k] = s
+                xs[k] = 0.0
+            # x = M^-1 rhs with the updated inverse, refined (at most twice) until its
+            # residual on the fresh M is at rounding level
+            rsc = 0.0
+            for k in range(m):
+                res[k] = rhs[k]
+                rsc += abs(rhs[k])
+            for _r in range(3):
+                for r in range(m):
+                    s = 0.0
+                    for k in range(m):
+                        s += Minv[r, k] * res[k]
+                    xs[r] += s
+                rn = 0.0
+                for k in range(m):
+                    s = rhs[k]
+                    for r in range(m):
+                        s -= Mf[k, r] * xs[r]
+                    res[k] = s
+                    rn += abs(s)
+                if rn <= _REFINE_RES * rsc:
+                    break
+            for r in range(m):
+                c0 = kind[r]
+                if c0 >= 0:
+                    t[c0] = xs[r]
+                elif c0 == _KTAU:
+                    tau = xs[r]
+            # duals y = M^-T e_{r_tau} (zero when tau is not basic in M), refined likewise
+            for k in range(m):
+                y[k] = 0.0
+            if tstate == _TFREE:
+                for k in range(m):
+                    res[k] = 1.0 if k == r_tau else 0.0
+                for _r in range(3):
+                    for k in range(m):
+                        s = 0.0
+                        for r in range(m):
+                            s += Minv[r, k] * res[r]
+                        y[k] += s
+                    rn = 0.0
+                    for r in range(m):
+                        s = 1.0 if r == r_tau else 0.0
+                        for k in range(m):
+                            s -= Mf[k, r] * y[k]
+                        res[r] = s
+                        rn += abs(s)
+                    if rn <= _REFINE_RES:
+                        break
+            for j in range(n):
+                if st[j] == _TIED:
+                    t[j] = tau
+                to[j] = t[j] * s_t
+            ok, _ = check_tensions(S, w, lo, hi, to, p, pb, m, n, s_t, tol)
+            st_p = UNVERIFIED
+            # dual bound of the full LP: y.b + sum_j min(d_j lb_j, d_j ub_j) over t and tau
+            sum_u = 0.0
+            for j in range(n):
+                s = 0.0
+                for k in range(m):
+                    s += At[j, k] * y[k]
+                g[j] = s
+                if st[j] == _TIED:
+                    sum_u -= s
+            primal = -np.inf
+            for j in range(n):
+                primal = max(primal, to[j] * inv_t)
+            dual_obj = 0.0
+            scale = 0.0
+            for k in range(m):
+                dual_obj += b[k] * y[k]
+                scale += abs(b[k] * y[k])
+            dinf = 0.0
+            u_sum = 0.0
+            for j in range(n):
+                if st[j] == _TIED:
+                    u = min(-g[j], 0.0)
+                elif st[j] == _PIN:
+                    u = min(-sum_u - 1.0, 0.0)
+                else:
+                    u = 0.0
+                u_sum += u
+                dj = -g[j] - u
+                if dj >= 0.0 or ub[j] == np.inf:
+                    if dj < 0.0:
+                        dinf = max(dinf, -dj)
+                    bnd = lb[j]
+                else:
+                    bnd = ub[j]
+                dual_obj += dj * bnd
+                scale += abs(dj * bnd)
+            dtc = 1.0 + u_sum
+            if dtc >= 0.0 or tau_hi == np.inf:
+                if dtc < 0.0:
+                    dinf = max(dinf, -dtc)
+                bnd = tau_lo
+            else:
+                bnd = tau_hi
+            dual_obj += dtc * bnd
+            scale += abs(dtc * bnd) + abs(primal) + max(abs(tau_lo), abs(primal) if
+                                                         tau_hi == np.inf else abs(tau_hi))
+            gap = abs(primal - dual_obj)
+            gap = gap / scale if scale > 0.0 else gap
+            if ok and gap <= tol and dinf <= tol:
+                st_p = OPTIMAL
+                ce = gap
+                ob = -np.inf
+                for j in range(n):
+                    ob = max(ob, to[j])
+                for k in range(m):
+                    lam[k] = y[k] * inv_s
+        elif out == 1:
+            for k in range(m):
+                z[k] = y[k]
+            rel = farkas_margin(S, w, lo, hi, z, p, pb, m, n, tol)
+            if rel > FARKAS_EPS:
+                st_p = INFEASIBLE
+                ce = rel
+            else:
+                st_p, ce, it2 = certify_infeasible(S, w, lo, hi, zero, p, pb, m, n, tol,
+                                                   max_iter, F, to, z)
+                npiv += it2
+        store(p, st_p, ob, ce, npiv, to, lam, z, m, n, T_out, status, obj, dual, its, cert,
+              farkas)
 
 
 def solve_linf(S: ArrayLike, w: ArrayLike, lo: ArrayLike, hi: ArrayLike, *,
@@ -188,8 +761,9 @@ def solve_linf(S: ArrayLike, w: ArrayLike, lo: ArrayLike, hi: ArrayLike, *,
     KernelResult
         ``objective = max_i t_i`` [N]; ``dual`` the multipliers of ``S t = w`` (the gradient
         of the optimal largest tension with respect to ``w``); ``certificate`` the relative
-        duality gap (OPTIMAL) or the Farkas margin (INFEASIBLE, direction in ``farkas``).
-        Statuses ``OPTIMAL``, ``INFEASIBLE``, ``FAILED``, ``UNVERIFIED`` (not expected).
+        duality gap (OPTIMAL) or the Farkas margin (INFEASIBLE, direction in ``farkas``);
+        ``iterations`` the simplex pivots. Statuses ``OPTIMAL``, ``INFEASIBLE``, ``FAILED``,
+        ``UNVERIFIED`` (an answer that failed its check; not expected).
 
     Raises
     ------
@@ -197,4 +771,8 @@ def solve_linf(S: ArrayLike, w: ArrayLike, lo: ArrayLike, hi: ArrayLike, *,
         Bad shapes, non-finite ``S``/``w``/``lo``, NaN or ``-inf`` in ``hi``, ``lo > hi``, or
         ``tol`` outside (0, 1e-3].
     """
-    return solve_tau(LINF, S, w, lo, hi, tol)
+    tol = _check_tol(tol)
+    S_a, w_a, lo_a, hi_a, _ = as_batch(S, w, lo, hi)
+    N, m, n = S_a.shape
+    args = (S_a, w_a, lo_a, hi_a, tol, max_pivots(m + n, 2 * n + 1))
+    return run_kernel(_linf_range, args, N, m, n)
