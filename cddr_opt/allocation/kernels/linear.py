@@ -50,7 +50,8 @@ from numba import njit
 from numpy.typing import ArrayLike
 
 from ..status import FAILED, INFEASIBLE, OPTIMAL, UNBOUNDED, UNVERIFIED
-from .feasibility import FARKAS_EPS, _check_tol, box_setup, max_pivots
+from .dual_simplex import dual_simplex, layout
+from .feasibility import FARKAS_EPS, _check_tol, max_pivots
 from .result import KernelResult
 from .simplex import (
     DEFAULT_TOL,
@@ -60,10 +61,10 @@ from .simplex import (
     as_batch,
     check_tensions,
     farkas_margin,
+    pose_scales,
     run_kernel,
-    scratch,
-    simplex,
     store,
+    unit_scale,
 )
 
 __all__ = ["solve_linear", "warm"]
@@ -73,54 +74,75 @@ __all__ = ["solve_linear", "warm"]
 @njit(cache=True, nogil=True, error_model="numpy")
 def _linear_range(S, w, lo, hi, cost, tol, max_iter, p0, p1, T_out, status, obj, dual, its,
                   cert, farkas):
-    """Poses ``p0 <= p < p1`` on one thread, with one set of scratch.
+    """Poses ``p0 <= p < p1`` on one thread, with one set of scratch (two flat arrays).
 
-    (The per-pose code is written out in the loop rather than called: a call that passes the
-    ~25 scratch arrays costs ~0.3 us a pose in reference counting, a quarter of the solve.)
+    Each pose is written at unit scale into the scratch and solved by
+    :func:`~.dual_simplex.dual_simplex`; its answer is then verified on the original data.
     """
     m = S.shape[1]
     n = S.shape[2]
-    A, b, lb, ub, c, basis, atup, T, beta, pos, d, cw, x, y, M, piv, sgn = scratch(m, n)
+    nf = m * n + m * m + 4 * m + 6 * n
+    F = np.zeros(nf)
+    K = np.zeros(m + 2 * n, dtype=np.int64)
+    ob, olb, oub, oc, ox, oy, _, _, _, _, _ = layout(m, n)
     t = np.empty(n)
     lam = np.empty(m)
     z = np.empty(m)
     lo_shared = lo.shape[0] == 1
     c_shared = cost.shape[0] == 1
+    s_c = 1.0
     for p in range(p0, p1):
         pb = 0 if lo_shared else p
         pc = 0 if c_shared else p
-        s_s, s_t, s_c = box_setup(S, w, lo, hi, cost, p, pb, pc, m, n, A, b, lb, ub, c, basis,
-                                  atup)
-        out, it, viol, gap, dinf = simplex(A, b, lb, ub, c, basis, atup, m, n, m, tol, max_iter, T,
-                                           beta, pos, d, cw, x, y, M, piv, sgn)
+        s_s, s_t = pose_scales(S, w, lo, hi, p, pb, m, n)
+        if p == p0 or not c_shared:  # a shared cost row is scaled once
+            cmax = 0.0
+            for j in range(n):
+                v = abs(cost[pc, j])
+                if v > cmax:
+                    cmax = v
+            s_c = unit_scale(cmax)
+            inv_c = 1.0 / s_c
+            for j in range(n):
+                F[oc + j] = cost[pc, j] * inv_c
+        inv_s = 1.0 / s_s
+        inv_t = 1.0 / s_t
+        for k in range(m):
+            for j in range(n):
+                F[k * n + j] = S[p, k, j] * inv_s
+            F[ob + k] = (w[p, k] * inv_s) * inv_t
+        for j in range(n):
+            F[olb + j] = lo[pb, j] * inv_t
+            F[oub + j] = hi[pb, j] * inv_t
+        out, it, viol, gap, dinf = dual_simplex(F, K, m, n, max_iter)
         st = FAILED
-        ob = np.nan
+        ob_ = np.nan
         ce = np.nan
         if out == OPTIMAL_LP:
             for j in range(n):
-                t[j] = x[j] * s_t
+                t[j] = F[ox + j] * s_t
             ok, _ = check_tensions(S, w, lo, hi, t, p, pb, m, n, s_t, tol)
             st = UNVERIFIED
             if ok and viol <= tol and gap <= tol and dinf <= tol:
                 st = OPTIMAL
                 ce = gap
-                ob = 0.0
+                ob_ = 0.0
                 for j in range(n):
-                    ob += cost[pc, j] * t[j]
+                    ob_ += cost[pc, j] * t[j]
                 f = s_c / s_s
                 for k in range(m):
-                    lam[k] = sgn[k] * y[k] * f
+                    lam[k] = F[oy + k] * f
         elif out == INFEASIBLE_P1:
             for k in range(m):
-                z[k] = sgn[k] * y[k]
+                z[k] = F[oy + k]
             rel = farkas_margin(S, w, lo, hi, z, p, pb, m, n, tol)
             if rel > FARKAS_EPS:
                 st = INFEASIBLE
                 ce = rel
         elif out == UNBOUNDED_LP:
             st = UNBOUNDED
-            ob = -np.inf
-        store(p, st, ob, ce, it, t, lam, z, m, n, T_out, status, obj, dual, its, cert, farkas)
+            ob_ = -np.inf
+        store(p, st, ob_, ce, it, t, lam, z, m, n, T_out, status, obj, dual, its, cert, farkas)
 
 
 def solve_linear(S: ArrayLike, w: ArrayLike, lo: ArrayLike, hi: ArrayLike,
