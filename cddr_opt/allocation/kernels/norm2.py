@@ -121,11 +121,11 @@ _FARKAS_ZERO = 1e-12
 
 # ============================================================================ per-pose parts
 @njit(cache=True, nogil=True, error_model="numpy")
-def _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, mt):  # pragma: no cover - compiled
+def _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, sg, mt):  # pragma: no cover
     """Evaluate the dual at ``lambda`` and return ``(|g|_1, scale, q(lambda))``.
 
-    Fills ``z = r + S^T lambda / w^2``, ``t = clip(z)``, ``g = f - S t`` and the free-set matrix
-    ``H`` (lower triangle).
+    Fills ``z = r + S^T lambda / w^2``, ``t = clip(z)``, ``g = f - S t``, the free-set matrix
+    ``H`` (lower triangle) and ``sg = S^T lambda`` (for the Farkas test of ``lambda``).
     """
     m = mt.ndim
     n = sp.shape[1]
@@ -141,6 +141,7 @@ def _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, mt):  # pragma: no co
         s = 0.0
         for a in range(m):
             s += sp[a, i] * lam[a]
+        sg[i] = s
         zi = r[i] + s * w2i[i]
         free = False
         if zi <= lo[i]:
@@ -244,8 +245,22 @@ def _line_search(zp, d, slope0, sp, lo, hi, w2i, ev_a, ev_s, mt):  # pragma: no 
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _farkas_margin(d, sp, fv, lo, hi, sn, mt):  # pragma: no cover - compiled
+def _project(d, sp, sg, mt):  # pragma: no cover - compiled
+    """Write the projections ``sg_i = s_i . d`` of a direction ``d`` on the cables."""
+    m = mt.ndim
+    for i in range(sp.shape[1]):
+        si = 0.0
+        for a in range(m):
+            si += sp[a, i] * d[a]
+        sg[i] = si
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _farkas_margin(d, fv, lo, hi, sn, sg, mt):  # pragma: no cover - compiled
     """Return the Farkas margin ``(d . f - h(d)) / (|d|_inf scale)`` of a direction ``d``.
+
+    ``sg`` holds the projections ``s_i . d`` (:func:`_project`; :func:`_evaluate` leaves them
+    for ``d = lambda``, so the test of an iterate is one pass over the cables, no products).
 
     ``h`` is the zonotope's support function; the margin is ``-inf`` where ``h(d) = inf`` (an
     unbounded cable with ``d . s_i > 0``) or ``d`` is zero.
@@ -255,7 +270,7 @@ def _farkas_margin(d, sp, fv, lo, hi, sn, mt):  # pragma: no cover - compiled
     (rounding), as every floating-point certificate does.
     """
     m = mt.ndim
-    n = sp.shape[1]
+    n = sg.shape[0]
     dn = 0.0
     df = 0.0
     sc = _FORCE_FLOOR
@@ -267,46 +282,64 @@ def _farkas_margin(d, sp, fv, lo, hi, sn, mt):  # pragma: no cover - compiled
         return -np.inf
     h = 0.0
     for i in range(n):
-        sg = 0.0
-        for a in range(m):
-            sg += sp[a, i] * d[a]
-        if sg > 0.0 and hi[i] == np.inf:
-            if sg > _FARKAS_ZERO * dn * sn[i]:
+        si = sg[i]
+        if si > 0.0 and hi[i] == np.inf:
+            if si > _FARKAS_ZERO * dn * sn[i]:
                 return -np.inf
             ti = lo[i]  # zero to rounding (a cable free at the ray): no contribution
-        elif sg > 0.0:
+        elif si > 0.0:
             ti = hi[i]
         else:
             ti = lo[i]
-        h += sg * ti
+        h += si * ti
         sc += sn[i] * abs(ti)
     return (df - h) / (dn * sc)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def _active_set_solve(out, sp, fv, lo, hi, r, w2i, trA, free, b, H, L, D, A, v,
-                      mt):  # pragma: no cover - compiled
-    """Solve for the multipliers of the free set ``free`` into ``out``.
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _start(lam, guess, sp, fv, lo, hi, r, w2i, trA, z, free, b, H, L, D, A, v,
+           mt):  # pragma: no cover - compiled
+    """Replace ``lam`` by the exact multipliers of the free set it induces; False if singular.
 
-    ``free[i]`` is ``0`` for a cable at ``t_min``, ``2`` at ``t_max`` and ``1`` for a free one;
-    the system is ``H_F out = f - S_fixed t_fixed - S_F r_F``. Returns False (``out``
-    untouched) where ``H_F`` is singular or the answer is not finite.
+    The free set of ``lambda`` goes into ``free`` (``0`` at t_min, ``1`` free, ``2`` at t_max,
+    from ``z = r + S^T lambda / w^2``); with ``guess`` the ``m`` largest cables below
+    ``t_max`` are free too (the default start). The system is ``H_F lam = f - S_fixed
+    t_fixed - S_F r_F``. Returns False (``lam`` untouched) where ``H_F`` is singular or the
+    answer is not finite.
     """
     m = mt.ndim
     n = sp.shape[1]
+    for i in range(n):
+        s = 0.0
+        for a in range(m):
+            s += sp[a, i] * lam[a]
+        z[i] = r[i] + s * w2i[i]
     for a in range(m):
         b[a] = fv[a]
         for c in range(a + 1):
             H[a, c] = 0.0
     for i in range(n):
-        if free[i] == 1:
+        if z[i] >= hi[i]:
+            fi = 2
+        elif z[i] > lo[i]:
+            fi = 1
+        elif guess:
+            larger = 0
+            for j in range(n):
+                if z[j] < hi[j] and z[j] > z[i]:
+                    larger += 1
+            fi = 1 if larger < m else 0
+        else:
+            fi = 0
+        free[i] = fi
+        if fi == 1:
             vi = r[i]
             wi = w2i[i]
             for a in range(m):
                 sa = sp[a, i] * wi
                 for c in range(a + 1):
                     H[a, c] += sa * sp[c, i]
-        elif free[i] == 2:
+        elif fi == 2:
             vi = hi[i]
         else:
             vi = lo[i]
@@ -319,49 +352,24 @@ def _active_set_solve(out, sp, fv, lo, hi, r, w2i, trA, free, b, H, L, D, A, v,
         if not np.isfinite(v[a]):
             return False
     for a in range(m):
-        out[a] = v[a]
+        lam[a] = v[a]
     return True
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def _free_set(lam, sp, lo, hi, r, w2i, z, free, guess, mt):  # pragma: no cover - compiled
-    """Write the free set induced by ``lambda`` into ``free`` (0 at t_min, 1 free, 2 at t_max).
-
-    With ``guess`` the ``m`` largest cables below ``t_max`` are free too (the default start).
-    """
-    m = mt.ndim
-    n = sp.shape[1]
-    for i in range(n):
-        s = 0.0
-        for a in range(m):
-            s += sp[a, i] * lam[a]
-        z[i] = r[i] + s * w2i[i]
-    for i in range(n):
-        if z[i] >= hi[i]:
-            free[i] = 2
-        elif z[i] > lo[i]:
-            free[i] = 1
-        elif guess:
-            larger = 0
-            for j in range(n):
-                if z[j] < hi[j] and z[j] > z[i]:
-                    larger += 1
-            free[i] = 1 if larger < m else 0
-        else:
-            free[i] = 0
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _newton(lam, n_steps, tol, trA, sp, fv, lo, hi, r, w2i, sn, z, t, zp, g, d, plam, H, L, D,
-            A, v, ev_a, ev_s, mt):  # pragma: no cover - compiled
+            A, v, ev_a, ev_s, sg, mt):  # pragma: no cover - compiled
     """Semismooth Newton on the dual from ``lam`` (updated in place); at most ``n_steps`` steps.
 
-    Returns ``(code, steps, res, scale)``: code 0 certified (``t`` holds the tensions), 1 proved
-    infeasible (``d`` holds the Farkas direction), 2 not decided.
+    Returns ``(code, steps, res, scale, margin)``: code 0 certified (``t`` holds the tensions),
+    1 proved infeasible (``d`` holds the Farkas direction, ``margin`` its checked margin), 2
+    not decided. Every iterate that is not certified is tested as a Farkas direction (on an
+    infeasible pose the multipliers run off along a separating direction; the test comes with
+    the projections of the evaluation, see :func:`_farkas_margin`), the start included.
     """
     m = mt.ndim
     n = sp.shape[1]
-    res, scale, q = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, mt)
+    res, scale, q = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, sg, mt)
     have_prev = False
     q_prev = 0.0
     slope_prev = 0.0
@@ -370,11 +378,14 @@ def _newton(lam, n_steps, tol, trA, sp, fv, lo, hi, r, w2i, sn, z, t, zp, g, d, 
         conv = res <= tol * scale
         if have_prev and not conv and q < q_prev + 1e-4 * slope_prev:
             alpha, unbounded = _line_search(zp, d, slope_prev, sp, lo, hi, w2i, ev_a, ev_s, mt)
-            if unbounded and _farkas_margin(d, sp, fv, lo, hi, sn, mt) > tol:
-                return 1, it, res, scale
+            if unbounded:
+                _project(d, sp, sg, mt)
+                mg_d = _farkas_margin(d, fv, lo, hi, sn, sg, mt)
+                if mg_d > tol:
+                    return 1, it, res, scale, mg_d
             for a in range(m):
                 lam[a] = plam[a] + alpha * d[a]
-            res, scale, q = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, mt)
+            res, scale, q = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, sg, mt)
             conv = res <= tol * scale
         if conv:
             if res > 1e-3 * tol * scale:
@@ -384,14 +395,20 @@ def _newton(lam, n_steps, tol, trA, sp, fv, lo, hi, r, w2i, sn, z, t, zp, g, d, 
                 for a in range(m):
                     plam[a] = lam[a]
                     lam[a] = lam[a] + d[a]
-                res2, scale2, _ = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, mt)
+                res2, scale2, _ = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, sg, mt)
                 if res2 < res:
                     res, scale = res2, scale2
                 else:
                     for a in range(m):
                         lam[a] = plam[a]
-                    res, scale, _ = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, mt)
-            return 0, it, res, scale
+                    res, scale, _ = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, sg,
+                                              mt)
+            return 0, it, res, scale, np.nan
+        mg = _farkas_margin(lam, fv, lo, hi, sn, sg, mt)
+        if mg > tol:
+            for a in range(m):
+                d[a] = lam[a]
+            return 1, it, res, scale, mg
         if it == n_steps:
             break
         ldl_factor(H, L, D, A, piv, _REG, v, mt)
@@ -409,14 +426,8 @@ def _newton(lam, n_steps, tol, trA, sp, fv, lo, hi, r, w2i, sn, z, t, zp, g, d, 
         q_prev = q
         slope_prev = slope
         have_prev = True
-        res, scale, q = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, mt)
-        if it > 0 and not res <= tol * scale and _farkas_margin(lam, sp, fv, lo, hi, sn,
-                                                                mt) > tol:
-            # on an infeasible pose the multipliers run off along a separating direction
-            for a in range(m):
-                d[a] = lam[a]
-            return 1, it + 1, res, scale
-    return 2, n_steps, res, scale
+        res, scale, q = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, sg, mt)
+    return 2, n_steps, res, scale, np.nan
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -719,41 +730,46 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
     """
     m = mt.ndim
     n = S.shape[2]
-    fl = np.empty((16, n))
+    fl = np.empty((17, n))
     ev = np.empty((2, 2 * n))
     vm = np.empty((13, m))
-    mm = np.empty((5, m, m))
-    D2 = np.empty((2, m))
+    mm = np.empty((6, m, m))
+    D2 = np.empty((3, m))
     sp = np.empty((m, n))
     M = np.empty((m, n))
     st = np.empty(n, dtype=np.int64)
     eq = np.empty(m, dtype=np.int64)
     lo, hi, r, wt, w2i, sn = fl[0], fl[1], fl[2], fl[3], fl[4], fl[5]
     z, t, zp, y, ya, yb, ub, npv = fl[6], fl[7], fl[8], fl[9], fl[10], fl[11], fl[12], fl[13]
-    zv, rb = fl[14], fl[15]
+    zv, rb, sg = fl[14], fl[15], fl[16]
     ev_a, ev_s = ev[0], ev[1]
     fv, lam, g, d, plam, b, v = vm[0], vm[1], vm[2], vm[3], vm[4], vm[5], vm[6]
     fd, lam_e, c_e, b_e, gv, lam0 = vm[7], vm[8], vm[9], vm[10], vm[11], vm[12]
-    D, DG = D2[0], D2[1]
-    A, H, L, G, LG = mm[0], mm[1], mm[2], mm[3], mm[4]
+    D, DG, DA = D2[0], D2[1], D2[2]
+    A, H, L, G, LG, LA = mm[0], mm[1], mm[2], mm[3], mm[4], mm[5]
     for p in range(i0, i1):
-        pl = p if lo_all.shape[0] > 1 else 0
-        ph = p if hi_all.shape[0] > 1 else 0
-        pw = p if wt_all.shape[0] > 1 else 0
-        pr = p if ref_all.shape[0] > 1 else 0
         pf = p if f.shape[0] > 1 else 0
         for a in range(m):
             fv[a] = f[pf, a]
             for c in range(a + 1):
                 A[a, c] = 0.0
+        # per-cable rows: copied (and 1 / w^2 computed) only where they change
+        if p == i0 or lo_all.shape[0] > 1:
+            for i in range(n):
+                lo[i] = lo_all[p if lo_all.shape[0] > 1 else 0, i]
+        if p == i0 or hi_all.shape[0] > 1:
+            for i in range(n):
+                hi[i] = hi_all[p if hi_all.shape[0] > 1 else 0, i]
+        if p == i0 or ref_all.shape[0] > 1:
+            for i in range(n):
+                r[i] = ref_all[p if ref_all.shape[0] > 1 else 0, i]
+        if p == i0 or wt_all.shape[0] > 1:
+            for i in range(n):
+                wi = wt_all[p if wt_all.shape[0] > 1 else 0, i]
+                wt[i] = wi
+                w2i[i] = 1.0 / (wi * wi)
         for i in range(n):
-            lo[i] = lo_all[pl, i]
-            hi[i] = hi_all[ph, i]
-            r[i] = ref_all[pr, i]
-            wi = wt_all[pw, i]
-            wt[i] = wi
-            w2 = 1.0 / (wi * wi)
-            w2i[i] = w2
+            w2 = w2i[i]
             s1 = 0.0
             for a in range(m):
                 sa = S[p, a, i]
@@ -773,90 +789,102 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
         code = 2
         res = np.nan
         scale = np.nan
+        margin = np.nan
+        # the all-free matrix factorised once (LA, DA): rank test and the unbounded solution
         full_rank = (trA > 0.0 and trA < np.inf
-                     and ldl_factor(A, L, D, A, _RANK_TOL * trA, 0.0, v, mt) == 0)
+                     and ldl_factor(A, LA, DA, A, _RANK_TOL * trA, 0.0, v, mt) == 0)
+        # stage 0: the warm start (the free set the given multipliers induce, solved exactly;
+        # kept if certified); 1: the default start (the unbounded solution, then the free set
+        # guessed from it); 2: the exact finite method decides, Newton polishes its answer.
+        # One call site of Newton (inlined into this loop once).
+        stage = 2
         if full_rank:
-            pd = p if dual0.shape[0] > 1 else 0
-            warm = dual0.shape[0] > 0
-            if warm:
+            stage = 1
+            if dual0.shape[0] > 0:
+                pd = p if dual0.shape[0] > 1 else 0
+                stage = 0
                 for a in range(m):
                     lam[a] = dual0[pd, a]
                     if not np.isfinite(lam[a]):
-                        warm = False
-            if warm:
-                # the free set the given multipliers induce, solved exactly; kept if certified
-                _free_set(lam, sp, lo, hi, r, w2i, z, st, n < 0, mt)
-                if _active_set_solve(lam, sp, fv, lo, hi, r, w2i, trA, st, b, H, L, D, A, v, mt):
-                    code, steps, res, scale = _newton(lam, no_steps, tol, trA, sp, fv, lo, hi, r,
-                                                      w2i, sn, z, t, zp, g, d, plam, H, L, D, A, v,
-                                                      ev_a, ev_s, mt)
-            if code != 0:
-                # default start: the unbounded solution, then the free set guessed from it
+                        stage = 1
+        kkt = -1.0  # the active-set answer's KKT residual (Newton answers: res / scale)
+        gi = 2
+        code2 = 2
+        k2 = 0
+        mg = np.nan
+        while True:
+            go = True
+            n_st = no_steps if stage == 0 else max_iter
+            if stage == 1:
                 for a in range(m):
                     s = fv[a]
                     for i in range(n):
                         s -= sp[a, i] * r[i]
                     b[a] = s
-                ldl_factor(A, L, D, A, _RANK_TOL * trA, 0.0, v, mt)
-                ldl_solve(L, D, b, lam0, mt)  # kept: the active-set method starts there too
+                ldl_solve(LA, DA, b, lam0, mt)  # kept: the active-set method starts there too
                 for a in range(m):
                     lam[a] = lam0[a]
-                if n > m:
-                    _free_set(lam, sp, lo, hi, r, w2i, z, st, n > m, mt)
-                    _active_set_solve(lam, sp, fv, lo, hi, r, w2i, trA, st, b, H, L, D, A, v, mt)
-                code, steps, res, scale = _newton(lam, max_iter, tol, trA, sp, fv, lo, hi, r, w2i,
-                                                  sn, z, t, zp, g, d, plam, H, L, D, A, v, ev_a,
-                                                  ev_s, mt)
-            if code == 1:
-                for a in range(m):
-                    fd[a] = d[a]
-            elif code == 2 and _farkas_margin(lam, sp, fv, lo, hi, sn, mt) > tol:
-                # on an infeasible pose the multipliers run off along a separating direction
-                code = 1
-                for a in range(m):
-                    fd[a] = lam[a]
-        margin = np.nan
-        kkt = -1.0  # the active-set answer's KKT residual (Newton answers: res / scale)
-        if code == 2:
-            if not full_rank:
-                # the reference of the Newton regularisation must be definite: A + (tr A / m) I
-                add = trA / m if (trA > 0.0 and trA < np.inf) else 1.0
-                trA = 0.0
-                for a in range(m):
-                    A[a, a] += add
-                    trA += A[a, a]
-            # the exact finite method decides
-            # (full rank: from the equality-constrained minimum lam0 of the default start)
-            gi, gsteps, n_eq = _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, fd, M, y, ya,
-                                                yb, ub, st, npv, zv, rb, eq, lam_e, c_e, G, LG, DG,
-                                                b_e, gv, v, full_rank, lam0, mt)
-            steps += gsteps
-            if gi == 0:
-                ok, res, scale, stat = _primal_answer(tol, n_eq, sp, fv, lo, hi, r, wt, sn, lam,
-                                                      M, y, st, eq, t, g, G, LG, DG, b_e, v, mt)
-                if ok:
-                    code = 0
-                    kkt = max(res / scale, stat)
-            if gi == 1:
-                margin = _farkas_margin(fd, sp, fv, lo, hi, sn, mt)
-                if margin > tol:
-                    code = 1
-            if code == 2 and gi != 2:
+            if stage < 2:
+                if stage == 0 or n > m:
+                    # (the default start keeps the unbounded solution where H_F is singular)
+                    go = _start(lam, stage == 1, sp, fv, lo, hi, r, w2i, trA, z, st, b, H, L, D,
+                                A, v, mt) or stage == 1
+            else:
+                if not full_rank:
+                    # the reference of the Newton regularisation must be definite: A + tr A / m I
+                    add = trA / m if (trA > 0.0 and trA < np.inf) else 1.0
+                    trA = 0.0
+                    for a in range(m):
+                        A[a, a] += add
+                        trA += A[a, a]
+                # (full rank: from the equality-constrained minimum lam0 of the default start)
+                gi, gsteps, n_eq = _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, fd, M, y,
+                                                    ya, yb, ub, st, npv, zv, rb, eq, lam_e, c_e, G,
+                                                    LG, DG, b_e, gv, v, full_rank, lam0, mt)
+                steps += gsteps
+                if gi == 0:
+                    ok, res, scale, stat = _primal_answer(tol, n_eq, sp, fv, lo, hi, r, wt, sn,
+                                                          lam, M, y, st, eq, t, g, G, LG, DG, b_e,
+                                                          v, mt)
+                    if ok:
+                        code = 0
+                        kkt = max(res / scale, stat)
+                if gi == 1:
+                    _project(fd, sp, sg, mt)
+                    margin = _farkas_margin(fd, fv, lo, hi, sn, sg, mt)
+                    if margin > tol:
+                        code = 1
                 # polish the multipliers (or, for a wrench within the tolerance band outside the
                 # feasible set, try to certify the tensions they give for a wrench within tol)
-                code2, k2, res, scale = _newton(lam, no_steps + _POLISH_STEPS, tol, trA, sp, fv, lo,
-                                                hi, r, w2i, sn, z, t, zp, g, d, plam, H, L, D, A, v,
-                                                ev_a, ev_s, mt)
+                go = code == 2 and gi != 2
+                n_st = no_steps + _POLISH_STEPS
+            if go:
+                code2, k2, res, scale, mg = _newton(lam, n_st, tol, trA, sp, fv, lo, hi, r, w2i,
+                                                    sn, z, t, zp, g, d, plam, H, L, D, A, v, ev_a,
+                                                    ev_s, sg, mt)
+            if stage < 2:
+                if go:
+                    code, steps, margin = code2, k2, mg
+                if code == 0:
+                    break
+                if stage == 1 and code == 1:
+                    for a in range(m):
+                        fd[a] = d[a]
+                    break
+                stage += 1
+                continue
+            if go:
                 steps += k2
                 if code2 == 0:
                     code = 0
                 elif code2 == 1:
                     code = 1
-                    margin = np.nan
+                    margin = mg
                     for a in range(m):
                         fd[a] = d[a]
                 elif gi == 1 and margin > _FARKAS_ROUND:
                     code = 1
+            break
         if code == 0:
             status[p] = OPTIMAL
             o = 0.0
@@ -877,8 +905,6 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
                 lam_out[p, a] = np.nan
             if code == 1:
                 status[p] = INFEASIBLE
-                if np.isnan(margin):
-                    margin = _farkas_margin(fd, sp, fv, lo, hi, sn, mt)
                 for a in range(m):
                     fk[p, a] = fd[a]
                 cert[p] = margin
