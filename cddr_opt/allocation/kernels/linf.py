@@ -57,9 +57,9 @@ within 7e-14 relative:
 ==========================  ==================  ==================
 workload                    before [us / pose]  after [us / pose]
 ==========================  ==================  ==================
-m = 2, n = 4 (square)       1.85 (3.7 pivots)   0.66 (2.4 pivots)
-m = 3, n = 8 (spidar)       5.37 (7.5 pivots)   2.06 (5.3 pivots)
-m = 6, n = 8 (cogiro)       9.22 (10.4 pivots)  3.93 (7.3 pivots)
+m = 2, n = 4 (square)       1.86 (3.7 pivots)   0.56 (2.4 pivots)
+m = 3, n = 8 (spidar)       5.71 (7.5 pivots)   1.79 (5.3 pivots)
+m = 6, n = 8 (cogiro)       9.69 (10.4 pivots)  3.35 (7.3 pivots)
 ==========================  ==================  ==================
 
 * compilation: one compiled driver (run-time ``m`` and ``n``: one compilation serves every
@@ -122,8 +122,6 @@ _DUAL_TOL = 1e-11
 _FEAS_TOL = 1e-12
 #: A step below this counts as degenerate.
 _DEGEN_STEP = 1e-13
-#: Relative residual of the final solves below which no (further) refinement step is taken.
-_REFINE_RES = 1e-13
 #: Smallest pivot accepted in a column replacement of the basis inverse.
 _REPL_TOL = 1e-12
 
@@ -143,7 +141,6 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
     lb = np.empty(n)
     ub = np.empty(n)
     t = np.empty(n)
-    dt = np.empty(n)
     g = np.empty(n)
     st = np.empty(n, dtype=np.int64)
     slot_of = np.empty(n, dtype=np.int64)
@@ -159,10 +156,12 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
     alpha = np.empty(m)
     rhs = np.empty(m)
     res = np.empty(m)
-    lim_ex = np.empty(2 * n + 1 + m)
-    lim_piv = np.empty(2 * n + 1 + m)
-    lim_c = np.empty(2 * n + 1 + m, dtype=np.int64)
-    lim_up = np.empty(2 * n + 1 + m, dtype=np.bool_)
+    nmax = 2 * n + 2 * m + 1  # ratio-test constraints
+    cid = np.empty(nmax, dtype=np.int64)
+    cv = np.empty(nmax)
+    crt = np.empty(nmax)
+    cbl = np.empty(nmax)
+    cbh = np.empty(nmax)
     to = np.empty(n)
     lam = np.empty(m)
     z = np.empty(m)
@@ -213,16 +212,17 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
             # ---------------------------------------------------------------- duals, pricing
             ynz = False
             for k in range(m):
-                s = 0.0
-                if phase == 1:
-                    for r in range(m):
-                        if kind[r] <= -2:
-                            s += Minv[r, k]
-                elif tstate == _TFREE:
-                    s = Minv[r_tau, k]
-                y[k] = s
-                if s != 0.0:
-                    ynz = True
+                y[k] = 0.0
+            if phase == 1:
+                for r in range(m):
+                    if kind[r] <= -2:
+                        ynz = True
+                        for k in range(m):
+                            y[k] += Minv[r, k]
+            elif tstate == _TFREE:
+                ynz = True
+                for k in range(m):
+                    y[k] = Minv[r_tau, k]
             sum_t = 0.0
             for j in range(n):
                 s = 0.0
@@ -344,16 +344,6 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
                 dtau = dirn
             else:
                 dtau = 0.0
-            for j in range(n):
-                sj = st[j]
-                if sj == _BASIC:
-                    dt[j] = dxs[slot_of[j]]
-                elif sj == _TIED:
-                    dt[j] = dtau - 1.0 if (etype == _ES and j == q) else dtau
-                elif j == q and (etype == _ET or etype == _EPT):
-                    dt[j] = dirn
-                else:
-                    dt[j] = 0.0
             if etype == _ET or etype == _EPT:
                 rng = ub[q] - lb[q]
             elif etype == _ETAU:
@@ -361,81 +351,102 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
             else:
                 rng = np.inf
             # ---------------------------------------------------------------- ratio test
-            # constraints c: t_j bounds (c < n), s_j >= 0 (n <= c < 2n), tau (2n),
-            # artificial in slot r (2n + 1 + r); two Harris passes or one Bland pass
-            # one pass stores each blocking constraint's exact step and pivot size; Harris's
-            # bound (the smallest step with every value within _FEAS_TOL) and the choice follow
+            # the basic variables that move, as constraints c (the Bland order): t_j in its
+            # bounds (c = j), s_j = tau - t_j >= 0 (n + j), tau (2 n), the artificial of slot
+            # r (2 n + 1 + r); gathered first (value, rate, bounds), then one pass stores each
+            # blocking step and pivot size, and Harris's bound (the smallest step with every
+            # value within _FEAS_TOL of its bounds) decides between them
             nb = 0
-            thmax = rng
-            for c in range(2 * n + 1 + m):
-                if c < n:
-                    sj = st[c]
-                    if sj != _BASIC and sj != _TIED:
-                        continue
-                    v, rate, bl, bh = t[c], dt[c], lb[c], ub[c]
-                elif c < 2 * n:
-                    j = c - n
-                    sj = st[j]
-                    if phase == 1 or sj == _TIED or sj == _PIN:
-                        continue
-                    v, rate, bl, bh = tau - t[j], dtau - dt[j], 0.0, np.inf
-                elif c == 2 * n:
-                    if tstate != _TFREE and tstate != _TPIN:
-                        continue
-                    v, rate, bl, bh = tau, dtau, tau_lo, tau_hi
+            for r in range(m):
+                c0 = kind[r]
+                if c0 >= 0:
+                    cid[nb], cv[nb], crt[nb], cbl[nb], cbh[nb] = (c0, t[c0], dxs[r], lb[c0],
+                                                                  ub[c0])
+                    nb += 1
+                    if phase == 2:
+                        cid[nb], cv[nb], crt[nb], cbl[nb], cbh[nb] = (n + c0, tau - t[c0],
+                                                                      dtau - dxs[r], 0.0, np.inf)
+                        nb += 1
+                elif c0 == _KTAU:
+                    cid[nb], cv[nb], crt[nb], cbl[nb], cbh[nb] = 2 * n, tau, dtau, tau_lo, tau_hi
+                    nb += 1
                 else:
-                    r = c - 2 * n - 1
-                    if kind[r] > -2:
-                        continue
-                    v, rate, bl = xs[r], dxs[r], 0.0
-                    bh = np.inf if phase == 1 else 0.0
+                    cid[nb], cv[nb], crt[nb], cbl[nb] = 2 * n + 1 + r, xs[r], dxs[r], 0.0
+                    cbh[nb] = np.inf if phase == 1 else 0.0
+                    nb += 1
+            if phase == 2 and dtau != 0.0:
+                if tstate == _TPIN:
+                    cid[nb], cv[nb], crt[nb], cbl[nb], cbh[nb] = 2 * n, tau, dtau, tau_lo, tau_hi
+                    nb += 1
+                for j in range(n):
+                    sj = st[j]
+                    if sj == _TIED:
+                        rate = dtau - 1.0 if (etype == _ES and j == q) else dtau
+                        cid[nb], cv[nb], crt[nb], cbl[nb], cbh[nb] = j, t[j], rate, lb[j], ub[j]
+                        nb += 1
+                    elif sj == _LO or sj == _HI:
+                        rate = dtau - dirn if (etype == _ET and j == q) else dtau
+                        cid[nb], cv[nb], crt[nb], cbl[nb], cbh[nb] = (n + j, tau - t[j], rate,
+                                                                      0.0, np.inf)
+                        nb += 1
+            elif phase == 2 and etype == _ES:
+                cid[nb], cv[nb], crt[nb], cbl[nb], cbh[nb] = q, t[q], -1.0, lb[q], ub[q]
+                nb += 1
+            elif phase == 2 and etype == _ET:
+                cid[nb], cv[nb], crt[nb], cbl[nb], cbh[nb] = n + q, tau - t[q], -dirn, 0.0, np.inf
+                nb += 1
+            thmax = rng
+            for i in range(nb):
+                rate = crt[i]
                 if rate < -_PIV_TOL:
                     inv = -1.0 / rate
-                    ex = (v - bl) * inv
-                elif rate > _PIV_TOL and bh < np.inf:
+                    ex = (cv[i] - cbl[i]) * inv
+                elif rate > _PIV_TOL and cbh[i] < np.inf:
                     inv = 1.0 / rate
-                    ex = (bh - v) * inv
+                    ex = (cbh[i] - cv[i]) * inv
                 else:
+                    crt[i] = 0.0  # does not block
                     continue
-                lim_ex[nb] = ex
-                lim_piv[nb] = abs(rate)
-                lim_c[nb] = c
-                lim_up[nb] = rate > 0.0
-                nb += 1
+                cv[i] = ex  # the exact step
                 sl = ex + _FEAS_TOL * inv
                 if sl < thmax:
                     thmax = sl
             lv = -1
             up = False
             theta = rng
-            if bland:  # the exact smallest step, ties to the smallest index (stored first)
+            if bland:  # the exact smallest step, ties to the smallest index
                 for i in range(nb):
-                    ex = max(lim_ex[i], 0.0)
-                    if ex < theta:
-                        theta = ex
-                        lv = lim_c[i]
-                        up = lim_up[i]
+                    if crt[i] != 0.0:
+                        ex = max(cv[i], 0.0)
+                        if ex < theta or (ex == theta and lv >= 0 and cid[i] < lv):
+                            theta = ex
+                            lv = cid[i]
+                            up = crt[i] > 0.0
             elif rng > thmax:  # a constraint blocks first: the largest pivot within Harris's
                 amax = 0.0
                 for i in range(nb):
-                    if lim_ex[i] <= thmax and lim_piv[i] > amax:
-                        amax = lim_piv[i]
-                        theta = lim_ex[i]
-                        lv = lim_c[i]
-                        up = lim_up[i]
+                    if crt[i] != 0.0 and cv[i] <= thmax and abs(crt[i]) > amax:
+                        amax = abs(crt[i])
+                        theta = cv[i]
+                        lv = cid[i]
+                        up = crt[i] > 0.0
             if theta == np.inf:
                 out = 2  # unbounded direction: impossible for these LPs (numerical trouble)
                 break
             if theta < 0.0:
                 theta = 0.0
             # ---------------------------------------------------------------- move
-            for j in range(n):
-                if dt[j] != 0.0:
-                    t[j] += theta * dt[j]
-            tau += theta * dtau
             for r in range(m):
-                if kind[r] <= -2:
+                c0 = kind[r]
+                if c0 >= 0:
+                    t[c0] += theta * dxs[r]
+                elif c0 <= -2:
                     xs[r] += theta * dxs[r]
+            if etype == _ET or etype == _EPT:
+                t[q] += theta * dirn
+            elif etype == _ES:
+                t[q] += theta * (dtau - 1.0)
+            tau += theta * dtau
             # ---------------------------------------------------------------- new states
             was_free = tstate == _TFREE
             pin_was_up = pin_up
@@ -542,13 +553,19 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
                 if (leave >= 0) != (newcol != -3):
                     ok = False
                 elif leave >= 0:
-                    for k in range(m):
-                        col[k] = aT[k] if newcol == _KTAU else At[newcol, k]
-                    for r in range(m):
-                        s = 0.0
+                    # the direction's M^-1 column is the new column's unless M^-1 or a_T
+                    # changed since (a column operation; a cable tying to tau)
+                    if own or pre >= 0 or (newcol == _KTAU and n <= lv < 2 * n):
                         for k in range(m):
-                            s += Minv[r, k] * col[k]
-                        alpha[r] = s
+                            col[k] = aT[k] if newcol == _KTAU else At[newcol, k]
+                        for r in range(m):
+                            s = 0.0
+                            for k in range(m):
+                                s += Minv[r, k] * col[k]
+                            alpha[r] = s
+                    elif etype == _ES:  # the column of s_q is minus the cable's
+                        for r in range(m):
+                            alpha[r] = -alpha[r]
                     pv = alpha[leave]
                     if not abs(pv) > _REPL_TOL:
                         ok = False
@@ -590,22 +607,9 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
         ob = np.nan
         ce = np.nan
         if out == 0:
-            # recompute on a fresh M: x_M = M^-1 (b - contributions of the non-basic part)
-            for k in range(m):
-                aT[k] = 0.0
-            for j in range(n):
-                if st[j] == _TIED:
-                    for k in range(m):
-                        aT[k] += At[j, k]
-            for r in range(m):
-                c0 = kind[r]
-                for k in range(m):
-                    if c0 >= 0:
-                        Mf[k, r] = At[c0, k]
-                    elif c0 == _KTAU:
-                        Mf[k, r] = aT[k]
-                    else:
-                        Mf[k, r] = sgn[k] if k == -2 - c0 else 0.0
+            # x_M = M^-1 (b - the non-basic part), from the original (scaled) data: first with
+            # the updated inverse alone; if that answer fails its checks, again with up to
+            # two steps of iterative refinement on a freshly built M
             for k in range(m):
                 s = b[k]
                 for j in range(n):
@@ -615,117 +619,124 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
                     elif sj == _TIED and tstate != _TFREE:
                         s -= At[j, k] * tau
                 rhs[k] = s
-                xs[k] = 0.0
-            # x = M^-1 rhs with the updated inverse, refined (at most twice) until its
-            # residual on the fresh M is at rounding level
-            rsc = 0.0
-            for k in range(m):
-                res[k] = rhs[k]
-                rsc += abs(rhs[k])
-            for _r in range(3):
+            for attempt in range(2):
+                for k in range(m):
+                    res[k] = rhs[k]
+                    xs[k] = 0.0
+                    y[k] = 0.0
+                if attempt == 1:
+                    for k in range(m):
+                        aT[k] = 0.0
+                    for j in range(n):
+                        if st[j] == _TIED:
+                            for k in range(m):
+                                aT[k] += At[j, k]
+                    for r in range(m):
+                        c0 = kind[r]
+                        for k in range(m):
+                            if c0 >= 0:
+                                Mf[k, r] = At[c0, k]
+                            elif c0 == _KTAU:
+                                Mf[k, r] = aT[k]
+                            else:
+                                Mf[k, r] = sgn[k] if k == -2 - c0 else 0.0
+                for _r in range(1 + 2 * attempt):
+                    for r in range(m):
+                        s = 0.0
+                        for k in range(m):
+                            s += Minv[r, k] * res[k]
+                        xs[r] += s
+                    if attempt == 1:
+                        for k in range(m):
+                            s = rhs[k]
+                            for r in range(m):
+                                s -= Mf[k, r] * xs[r]
+                            res[k] = s
                 for r in range(m):
+                    c0 = kind[r]
+                    if c0 >= 0:
+                        t[c0] = xs[r]
+                    elif c0 == _KTAU:
+                        tau = xs[r]
+                # duals y = M^-T e_{r_tau} (zero when tau is not basic in M), likewise
+                if tstate == _TFREE:
+                    for r in range(m):
+                        res[r] = 1.0 if r == r_tau else 0.0
+                    for _r in range(1 + 2 * attempt):
+                        for k in range(m):
+                            s = 0.0
+                            for r in range(m):
+                                s += Minv[r, k] * res[r]
+                            y[k] += s
+                        if attempt == 1:
+                            for r in range(m):
+                                s = 1.0 if r == r_tau else 0.0
+                                for k in range(m):
+                                    s -= Mf[k, r] * y[k]
+                                res[r] = s
+                for j in range(n):
+                    if st[j] == _TIED:
+                        t[j] = tau
+                    to[j] = t[j] * s_t
+                ok, _ = check_tensions(S, w, lo, hi, to, p, pb, m, n, s_t, tol)
+                st_p = UNVERIFIED
+                # dual bound of the full LP: y.b + sum_j min(d_j lb_j, d_j ub_j) over t and tau
+                sum_u = 0.0
+                for j in range(n):
                     s = 0.0
                     for k in range(m):
-                        s += Minv[r, k] * res[k]
-                    xs[r] += s
-                rn = 0.0
-                for k in range(m):
-                    s = rhs[k]
-                    for r in range(m):
-                        s -= Mf[k, r] * xs[r]
-                    res[k] = s
-                    rn += abs(s)
-                if rn <= _REFINE_RES * rsc:
-                    break
-            for r in range(m):
-                c0 = kind[r]
-                if c0 >= 0:
-                    t[c0] = xs[r]
-                elif c0 == _KTAU:
-                    tau = xs[r]
-            # duals y = M^-T e_{r_tau} (zero when tau is not basic in M), refined likewise
-            for k in range(m):
-                y[k] = 0.0
-            if tstate == _TFREE:
-                for k in range(m):
-                    res[k] = 1.0 if k == r_tau else 0.0
-                for _r in range(3):
-                    for k in range(m):
-                        s = 0.0
-                        for r in range(m):
-                            s += Minv[r, k] * res[r]
-                        y[k] += s
-                    rn = 0.0
-                    for r in range(m):
-                        s = 1.0 if r == r_tau else 0.0
-                        for k in range(m):
-                            s -= Mf[k, r] * y[k]
-                        res[r] = s
-                        rn += abs(s)
-                    if rn <= _REFINE_RES:
-                        break
-            for j in range(n):
-                if st[j] == _TIED:
-                    t[j] = tau
-                to[j] = t[j] * s_t
-            ok, _ = check_tensions(S, w, lo, hi, to, p, pb, m, n, s_t, tol)
-            st_p = UNVERIFIED
-            # dual bound of the full LP: y.b + sum_j min(d_j lb_j, d_j ub_j) over t and tau
-            sum_u = 0.0
-            for j in range(n):
-                s = 0.0
-                for k in range(m):
-                    s += At[j, k] * y[k]
-                g[j] = s
-                if st[j] == _TIED:
-                    sum_u -= s
-            primal = -np.inf
-            for j in range(n):
-                primal = max(primal, to[j] * inv_t)
-            dual_obj = 0.0
-            scale = 0.0
-            for k in range(m):
-                dual_obj += b[k] * y[k]
-                scale += abs(b[k] * y[k])
-            dinf = 0.0
-            u_sum = 0.0
-            for j in range(n):
-                if st[j] == _TIED:
-                    u = min(-g[j], 0.0)
-                elif st[j] == _PIN:
-                    u = min(-sum_u - 1.0, 0.0)
-                else:
-                    u = 0.0
-                u_sum += u
-                dj = -g[j] - u
-                if dj >= 0.0 or ub[j] == np.inf:
-                    if dj < 0.0:
-                        dinf = max(dinf, -dj)
-                    bnd = lb[j]
-                else:
-                    bnd = ub[j]
-                dual_obj += dj * bnd
-                scale += abs(dj * bnd)
-            dtc = 1.0 + u_sum
-            if dtc >= 0.0 or tau_hi == np.inf:
-                if dtc < 0.0:
-                    dinf = max(dinf, -dtc)
-                bnd = tau_lo
-            else:
-                bnd = tau_hi
-            dual_obj += dtc * bnd
-            scale += abs(dtc * bnd) + abs(primal) + max(abs(tau_lo), abs(primal) if
-                                                         tau_hi == np.inf else abs(tau_hi))
-            gap = abs(primal - dual_obj)
-            gap = gap / scale if scale > 0.0 else gap
-            if ok and gap <= tol and dinf <= tol:
-                st_p = OPTIMAL
-                ce = gap
-                ob = -np.inf
+                        s += At[j, k] * y[k]
+                    g[j] = s
+                    if st[j] == _TIED:
+                        sum_u -= s
+                primal = -np.inf
                 for j in range(n):
-                    ob = max(ob, to[j])
+                    primal = max(primal, to[j] * inv_t)
+                dual_obj = 0.0
+                scale = 0.0
                 for k in range(m):
-                    lam[k] = y[k] * inv_s
+                    dual_obj += b[k] * y[k]
+                    scale += abs(b[k] * y[k])
+                dinf = 0.0
+                u_sum = 0.0
+                for j in range(n):
+                    if st[j] == _TIED:
+                        u = min(-g[j], 0.0)
+                    elif st[j] == _PIN:
+                        u = min(-sum_u - 1.0, 0.0)
+                    else:
+                        u = 0.0
+                    u_sum += u
+                    dj = -g[j] - u
+                    if dj >= 0.0 or ub[j] == np.inf:
+                        if dj < 0.0:
+                            dinf = max(dinf, -dj)
+                        bnd = lb[j]
+                    else:
+                        bnd = ub[j]
+                    dual_obj += dj * bnd
+                    scale += abs(dj * bnd)
+                dtc = 1.0 + u_sum
+                if dtc >= 0.0 or tau_hi == np.inf:
+                    if dtc < 0.0:
+                        dinf = max(dinf, -dtc)
+                    bnd = tau_lo
+                else:
+                    bnd = tau_hi
+                dual_obj += dtc * bnd
+                scale += abs(dtc * bnd) + abs(primal) + max(abs(tau_lo), abs(primal) if
+                                                             tau_hi == np.inf else abs(tau_hi))
+                gap = abs(primal - dual_obj)
+                gap = gap / scale if scale > 0.0 else gap
+                if ok and gap <= tol and dinf <= tol:
+                    st_p = OPTIMAL
+                    ce = gap
+                    ob = -np.inf
+                    for j in range(n):
+                        ob = max(ob, to[j])
+                    for k in range(m):
+                        lam[k] = y[k] * inv_s
+                    break
         elif out == 1:
             for k in range(m):
                 z[k] = y[k]
