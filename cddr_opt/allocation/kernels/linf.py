@@ -26,10 +26,12 @@ pass of the generic engine (:mod:`.simplex`).
 
 * Phase 1 is the box-feasibility LP ``S t = w, t_min <= t <= t_max`` (``tau`` absent, i.e.
   ``+inf``) from one artificial column per row, minimising their sum; a positive optimum is
-  infeasibility, and its duals ``y`` a Farkas direction (checked on the original data,
-  :func:`~.simplex.farkas_margin`; if that check fails, the feasibility kernel's
-  :func:`~.feasibility.certify_infeasible` decides). Artificials that leave never re-enter;
-  those left basic at zero (rank-deficient ``S``) stay, fixed at zero.
+  infeasibility, and its duals ``y`` a Farkas direction, accepted only once checked on the
+  original data (:func:`~.simplex.farkas_margin`, margin above
+  :data:`~.feasibility.FARKAS_EPS`), first from the updated inverse, else recomputed on a
+  fresh basis with iterative refinement; a pose for which neither checks is ``FAILED`` (never
+  seen on 10^6 random, rank-deficient and benchmark poses). Artificials that leave never
+  re-enter; those left basic at zero (rank-deficient ``S``) stay, fixed at zero.
 * Phase 2 starts from ``tau = max_i t_i`` of the phase-1 vertex (the cable attaining it tied,
   pinned, or ``tau`` at a bound) and minimises ``tau``.
 * Dantzig pricing and a two-pass Harris ratio test (largest pivot among the near-ties); after
@@ -39,8 +41,9 @@ pass of the generic engine (:mod:`.simplex`).
   reached in the tests): a bounded number of steps.
 
 Certificate, checked before a pose is called ``OPTIMAL``: the values and duals are recomputed
-from a fresh ``M`` built from the original (scaled) data (two steps of iterative refinement
-with the updated inverse); the tensions are checked on the original data
+from the final basis and the original (scaled) data (``x_M = M^-1 (b - non-basic part)``, first
+with the updated inverse; if that answer fails a check, on a freshly built ``M`` with two steps
+of iterative refinement); the tensions are checked on the original data
 (:func:`~.simplex.check_tensions`) and the objective reported is ``max_i t_i`` of the checked
 tensions; the duals ``(y, u)`` of the full LP (``u_i = -s_i . y`` for tied cables, clipped to
 ``u <= 0``, so that any rounding still gives a valid bound) give the LP's dual bound, and the
@@ -48,26 +51,31 @@ relative duality gap ``(max_i t_i - dual bound) / scale`` must be at most ``tol`
 infeasibility above ``tol``. The min-max optimum is rarely unique (only the largest tension is
 fixed): the kernel returns a vertex.
 
-Costs (2-core shared machine, numba 0.68, load average about 3 while measuring): CPU time
-per pose on one thread, best of 3, in one run of ``/tmp``-style timing over 40,000 poses of each
-``benchmarks/bench_kernels_lp.py`` workload, against the former driver (the ``(m + n)``-row LP
-on the generic tableau simplex of :mod:`.simplex`); statuses identical on every pose, optima
-within 7e-14 relative:
+Costs (2-core shared machine, numba 0.68, load average about 3.5 while measuring): CPU time
+per pose on one thread, best of 3, over 40,000 poses of each ``benchmarks/bench_kernels_lp.py``
+workload (batches of 4,000: the single-thread path), against the former driver (the
+``(m + n)``-row LP on the generic tableau simplex of :mod:`.simplex`) in the same run;
+statuses identical on every pose, optima within 7e-14 relative:
 
 ==========================  ==================  ==================
 workload                    before [us / pose]  after [us / pose]
 ==========================  ==================  ==================
-m = 2, n = 4 (square)       1.86 (3.7 pivots)   0.56 (2.4 pivots)
-m = 3, n = 8 (spidar)       5.71 (7.5 pivots)   1.79 (5.3 pivots)
-m = 6, n = 8 (cogiro)       9.69 (10.4 pivots)  3.35 (7.3 pivots)
+m = 2, n = 4 (square)       1.97 (3.7 pivots)   0.54 (2.4 pivots)
+m = 3, n = 8 (spidar)       5.56 (7.5 pivots)   1.67 (5.3 pivots)
+m = 6, n = 8 (cogiro)       9.62 (10.4 pivots)  3.19 (7.3 pivots)
 ==========================  ==================  ==================
 
 * compilation: one compiled driver (run-time ``m`` and ``n``: one compilation serves every
-  wrench dimension), on the first call, cached on disk (``cache=True``). A cold first call in
-  a fresh process and cache costs about 50 s of CPU time under that load, most of it the
-  shared pieces it links (the input check and the feasibility kernel's phase 1 behind
-  :func:`~.feasibility.certify_infeasible`; the former driver: 49 s the same way); cached
-  load in a later process: about 0.3 s of CPU time for the first call.
+  wrench dimension), on the first call, cached on disk (``cache=True``). A cold first call
+  (fresh process, empty ``NUMBA_CACHE_DIR``) costs about 13 s of CPU time under that load,
+  the input check (:func:`~.simplex.as_batch`) included; the former driver cost 49 s the same
+  way, as it linked the generic engine and the feasibility kernel's phase 1. The margin
+  kernel (:mod:`.margin`) keeps the former driver and compiles separately. Cached load in a
+  later process: about 0.25 s of CPU time for the first call, most of it numba's loading of
+  the cached input check and driver.
+* the small helpers are inlined and the per-pose code is written out in the block driver
+  (each call that passes arrays costs reference counting); the only called function,
+  :func:`_refined_solve`, is on the rare path.
 """
 
 from __future__ import annotations
@@ -77,7 +85,7 @@ from numba import njit
 from numpy.typing import ArrayLike
 
 from ..status import FAILED, INFEASIBLE, OPTIMAL, UNVERIFIED
-from .feasibility import FARKAS_EPS, _check_tol, certify_infeasible, max_pivots
+from .feasibility import FARKAS_EPS, _check_tol, max_pivots
 from .result import KernelResult
 from .simplex import (
     DEFAULT_TOL,
@@ -86,7 +94,6 @@ from .simplex import (
     farkas_margin,
     pose_scales,
     run_kernel,
-    scratch,
     store,
 )
 
@@ -124,6 +131,48 @@ _FEAS_TOL = 1e-12
 _DEGEN_STEP = 1e-13
 #: Smallest pivot accepted in a column replacement of the basis inverse.
 _REPL_TOL = 1e-12
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _refined_solve(At, sgn, kind, st, Minv, rhs, x, Mf, aT, res, transpose):
+    """``x = M^-1 rhs`` (``M^-T rhs`` if ``transpose``) on a freshly built basis ``M``.
+
+    ``M`` is rebuilt into ``Mf`` from the slot kinds (cable columns, ``a_T`` recomputed into
+    ``aT`` from the tied cables, artificials ``sgn_k e_k``); the solve is the updated inverse
+    ``Minv`` followed by two steps of iterative refinement against ``Mf``. Only for answers
+    that failed their checks with the updated inverse alone (not called in the common path).
+    """
+    m = Minv.shape[0]
+    n = At.shape[0]
+    for k in range(m):
+        aT[k] = 0.0
+    for j in range(n):
+        if st[j] == _TIED:
+            for k in range(m):
+                aT[k] += At[j, k]
+    for r in range(m):
+        c0 = kind[r]
+        for k in range(m):
+            if c0 >= 0:
+                Mf[k, r] = At[c0, k]
+            elif c0 == _KTAU:
+                Mf[k, r] = aT[k]
+            else:
+                Mf[k, r] = sgn[k] if k == -2 - c0 else 0.0
+    for k in range(m):
+        x[k] = 0.0
+        res[k] = rhs[k]
+    for _ in range(3):
+        for r in range(m):
+            s = 0.0
+            for k in range(m):
+                s += (Minv[k, r] if transpose else Minv[r, k]) * res[k]
+            x[r] += s
+        for k in range(m):
+            s = rhs[k]
+            for r in range(m):
+                s -= (Mf[r, k] if transpose else Mf[k, r]) * x[r]
+            res[k] = s
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -165,8 +214,6 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
     to = np.empty(n)
     lam = np.empty(m)
     z = np.empty(m)
-    F = scratch(m, n)
-    zero = np.zeros((1, n))
     shared = lo.shape[0] == 1
     for p in range(p0, p1):
         pb = 0 if shared else p
@@ -620,60 +667,26 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
                         s -= At[j, k] * tau
                 rhs[k] = s
             for attempt in range(2):
-                for k in range(m):
-                    res[k] = rhs[k]
-                    xs[k] = 0.0
-                    y[k] = 0.0
-                if attempt == 1:
-                    for k in range(m):
-                        aT[k] = 0.0
-                    for j in range(n):
-                        if st[j] == _TIED:
-                            for k in range(m):
-                                aT[k] += At[j, k]
-                    for r in range(m):
-                        c0 = kind[r]
-                        for k in range(m):
-                            if c0 >= 0:
-                                Mf[k, r] = At[c0, k]
-                            elif c0 == _KTAU:
-                                Mf[k, r] = aT[k]
-                            else:
-                                Mf[k, r] = sgn[k] if k == -2 - c0 else 0.0
-                for _r in range(1 + 2 * attempt):
+                if attempt == 0:
                     for r in range(m):
                         s = 0.0
                         for k in range(m):
-                            s += Minv[r, k] * res[k]
-                        xs[r] += s
-                    if attempt == 1:
-                        for k in range(m):
-                            s = rhs[k]
-                            for r in range(m):
-                                s -= Mf[k, r] * xs[r]
-                            res[k] = s
+                            s += Minv[r, k] * rhs[k]
+                        xs[r] = s
+                    for k in range(m):
+                        y[k] = Minv[r_tau, k] if tstate == _TFREE else 0.0
+                else:
+                    _refined_solve(At, sgn, kind, st, Minv, rhs, xs, Mf, aT, res, False)
+                    for r in range(m):
+                        rhs[r] = 1.0 if r == r_tau else 0.0
+                    if tstate == _TFREE:
+                        _refined_solve(At, sgn, kind, st, Minv, rhs, y, Mf, aT, res, True)
                 for r in range(m):
                     c0 = kind[r]
                     if c0 >= 0:
                         t[c0] = xs[r]
                     elif c0 == _KTAU:
                         tau = xs[r]
-                # duals y = M^-T e_{r_tau} (zero when tau is not basic in M), likewise
-                if tstate == _TFREE:
-                    for r in range(m):
-                        res[r] = 1.0 if r == r_tau else 0.0
-                    for _r in range(1 + 2 * attempt):
-                        for k in range(m):
-                            s = 0.0
-                            for r in range(m):
-                                s += Minv[r, k] * res[r]
-                            y[k] += s
-                        if attempt == 1:
-                            for r in range(m):
-                                s = 1.0 if r == r_tau else 0.0
-                                for k in range(m):
-                                    s -= Mf[k, r] * y[k]
-                                res[r] = s
                 for j in range(n):
                     if st[j] == _TIED:
                         t[j] = tau
@@ -738,16 +751,19 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
                         lam[k] = y[k] * inv_s
                     break
         elif out == 1:
-            for k in range(m):
-                z[k] = y[k]
-            rel = farkas_margin(S, w, lo, hi, z, p, pb, m, n, tol)
-            if rel > FARKAS_EPS:
-                st_p = INFEASIBLE
-                ce = rel
-            else:
-                st_p, ce, it2 = certify_infeasible(S, w, lo, hi, zero, p, pb, m, n, tol,
-                                                   max_iter, F, to, z)
-                npiv += it2
+            # the phase-1 duals, from the updated inverse, then refined on a fresh basis
+            for attempt in range(2):
+                if attempt == 1:
+                    for r in range(m):
+                        rhs[r] = 1.0 if kind[r] <= -2 else 0.0
+                    _refined_solve(At, sgn, kind, st, Minv, rhs, y, Mf, aT, res, True)
+                for k in range(m):
+                    z[k] = y[k]
+                rel = farkas_margin(S, w, lo, hi, z, p, pb, m, n, tol)
+                if rel > FARKAS_EPS:
+                    st_p = INFEASIBLE
+                    ce = rel
+                    break
         store(p, st_p, ob, ce, npiv, to, lam, z, m, n, T_out, status, obj, dual, its, cert,
               farkas)
 
