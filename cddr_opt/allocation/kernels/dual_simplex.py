@@ -28,11 +28,15 @@ the tension scale and the costs by ``max |c|``), ``lb`` finite and ``ub`` possib
   Bland's rule (smallest index among the eligible rows and the tied ratios, exact ratio
   test), which cannot cycle; each phase is capped at ``max_iter`` pivots (``ITER_LIMIT``,
   never reached in the tests).
-* The answer is recomputed from the final basis before it is returned: ``x_B = B^{-1} (b - N
-  x_N)`` with one step of iterative refinement when its residual on ``A`` is above rounding
-  level, and a fresh Gauss-Jordan inverse of the basis columns when that is not enough;
+* The answer is read from the final basis and checked before it is returned: ``x_B`` as
+  updated by the pivots, with a step of iterative refinement (``x_B += B^{-1} (b - A x)``)
+  when its residual on ``A`` is above rounding level, and a fresh Gauss-Jordan inverse of the
+  basis columns (partial pivoting) when that is not enough;
   ``y = B^{-T} c_B``; then the relative duality gap and the dual infeasibility of ``(x, y)``
   on the unshifted costs and bounds (see :func:`.simplex._gap`), for the caller to certify.
+  A gap above rounding level (:data:`_GAP_RETRY`: the incrementally updated reduced costs
+  drifted, seen with nearly parallel cables) is removed by the primal simplex on fresh duals
+  from that basis, which is primal feasible.
 
 The scratch is two flat arrays (floats ``F``, integers ``K``, :func:`scratch_size`) so that a
 call passes few arrays (each passed array costs reference counting on every call).
@@ -49,8 +53,6 @@ from .simplex import (
     OPTIMAL_LP,
     SINGULAR,
     UNBOUNDED_LP,
-    _lu,
-    _lu_solve,
 )
 
 __all__ = ["dual_simplex", "scratch_size"]
@@ -65,6 +67,9 @@ _PRIMAL_TOL = 1e-12
 _DEGEN_STEP = 1e-13
 #: Relative residual (a backward error) up to which the recomputed basic values are kept.
 _FAST_RES = 1e-14
+#: Relative duality gap above which the fresh duals of the final basis are polished by the
+#: primal simplex (the updated reduced costs drift when nearly parallel cables tie).
+_GAP_RETRY = 1e-13
 
 
 def scratch_size(m: int, n: int) -> tuple[int, int]:
@@ -110,26 +115,38 @@ def _eliminate(F, oBi, ocol, r, m):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _invert(F, K, m, n, oBi):
-    """Recompute ``B^{-1}`` from the basis columns (LU with partial pivoting, column by column).
+def _invert(F, K, m, n, oBi, ocol):
+    """Recompute ``B^{-1}`` from the basis columns (rare fallback); False if ``B`` is singular.
 
-    A rare fallback (allocates its work arrays); False if ``B`` is singular.
+    Gauss-Jordan from the identity: each basis column in turn is pivoted in at the free row
+    with its largest entry (partial pivoting), and the basis is renumbered to match.
     """
-    M = np.empty((m, m))
-    piv = np.empty(m, dtype=np.int64)
-    e = np.empty(m)
-    for k in range(m):
-        bk = K[k]
-        for i in range(m):
-            M[i, k] = F[i * n + bk] if bk < n else (1.0 if i == bk - n else 0.0)
-    if not _lu(M, piv, m):
-        return False
     for k in range(m):
         for i in range(m):
-            e[i] = 1.0 if i == k else 0.0
-        _lu_solve(M, piv, m, e, False)
-        for i in range(m):
-            F[oBi + i * m + k] = e[i]
+            F[oBi + k * m + i] = 1.0 if i == k else 0.0
+    done = 0  # bit k set: row k holds a pivoted column
+    order = K[:m].copy()
+    for c in range(m):
+        bk = order[c]
+        for k in range(m):
+            s = 0.0
+            for i in range(m):
+                s += F[oBi + k * m + i] * (F[i * n + bk] if bk < n else (1.0 if i == bk - n
+                                                                          else 0.0))
+            F[ocol + k] = s
+        r = -1
+        big = 0.0
+        for k in range(m):
+            if not (done >> k) & 1 and abs(F[ocol + k]) > big:
+                big = abs(F[ocol + k])
+                r = k
+        if r < 0 or not big > _PIV_TOL * 1e-3:
+            return False
+        done |= 1 << r
+        _eliminate(F, oBi, ocol, r, m)
+        K[r] = bk
+        if bk < n:
+            K[m + bk] = r
     return True
 
 
@@ -146,8 +163,13 @@ def _duals(F, K, m, n, oc, oy, oBi):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _refine(F, K, m, n, oBi, ox, ocol):
-    """``x_B += B^{-1} r`` with the residual ``r = b - A x`` in ``F[ocol:]``."""
+def _refine(F, K, m, n, oBi, ox, oy, oal, ocol):
+    """One step of iterative refinement of the basic values and the duals.
+
+    ``x_B += B^{-1} r`` with the residual ``r = b - A x`` in ``F[ocol:]``, and ``y += B^{-T}
+    d_B`` with the basic columns' reduced costs ``d_B = c_B - B^T y`` (in ``F[oal:]`` for the
+    cables; ``-y_k`` for the artificial column of row ``k``).
+    """
     for k in range(m):
         bk = K[k]
         if bk < n:
@@ -155,24 +177,14 @@ def _refine(F, K, m, n, oBi, ox, ocol):
             for i in range(m):
                 s += F[oBi + k * m + i] * F[ocol + i]
             F[ox + bk] += s
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _basic_values(F, K, m, n):
-    """Set ``x`` of every column from the basis: ``x_B = B^{-1} (b - N x_N)``, refined once."""
-    ob, olb, oub, _, ox, _, oBi, _, _, _, ocol = layout(m, n)
-    for j in range(n):
-        if K[m + j] < 0:
-            F[ox + j] = F[oub + j] if K[m + n + j] else F[olb + j]
-        else:
-            F[ox + j] = 0.0
-    for _sweep in range(2):  # the residual b - A x, then x_B += B^{-1} times it
+    for i in range(m):
+        s = 0.0
         for k in range(m):
-            s = F[ob + k]
-            for j in range(n):
-                s -= F[k * n + j] * F[ox + j]
-            F[ocol + k] = s
-        _refine(F, K, m, n, oBi, ox, ocol)
+            bk = K[k]
+            s += F[oBi + k * m + i] * (F[oal + bk] if bk < n else -F[oy + bk - n])
+        F[ocol + i] = s
+    for i in range(m):
+        F[oy + i] += F[ocol + i]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -250,7 +262,7 @@ def _primal(F, K, m, n, max_iter):
     return ITER_LIMIT, max_iter
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def dual_simplex(F, K, m, n, max_iter):
     """Solve the LP written into ``F`` (see :func:`layout`); ``K`` is integer scratch.
 
@@ -405,65 +417,88 @@ def dual_simplex(F, K, m, n, max_iter):
         its += it2
         if out != OPTIMAL_LP:
             return out, its, 0.0, np.nan, np.nan
-    # the answer from the final basis: x (non-basic cables at their bounds), y = B^{-T} c_B
-    for j in range(n):
-        k = K[m + j]
-        if k >= 0:
-            F[ox + j] = F[oxB + k]
-        else:
-            F[ox + j] = F[oub + j] if K[m + n + j] else F[olb + j]
-    for attempt in range(3):
-        if attempt == 2:  # the updated inverse is not accurate enough: a fresh one
-            if not _invert(F, K, m, n, oBi):
-                return SINGULAR, its, 0.0, np.nan, np.nan
-            _basic_values(F, K, m, n)
-        _duals(F, K, m, n, oc, oy, oBi)
-        # one pass over the columns: residual b - A x (in the column scratch) and its scale,
-        # bound violation of the basic values, reduced costs and the duality gap (as
-        # simplex._gap: q(y) = b^T y + sum_j min(d_j lb_j, d_j ub_j))
-        gap = 0.0
-        scale = 0.0
-        rscale = 0.0
-        dinf = 0.0
-        viol = 0.0
-        for k in range(m):
-            v = F[ob + k]
-            F[ocol + k] = v
-            rscale += abs(v)
-            v *= F[oy + k]
-            gap -= v
-            scale += abs(v)
+    viol = 0.0
+    gap = 0.0
+    dinf = 0.0
+    for _round in range(2):
+        # the answer from the final basis: x (non-basic cables at their bounds), y = B^{-T} c_B
         for j in range(n):
-            cj = F[oc + j]
-            xj = F[ox + j]
-            lj = F[olb + j]
-            uj = F[oub + j]
-            dj = cj
-            for k in range(m):
-                a = F[k * n + j]
-                v = a * xj
-                F[ocol + k] -= v
-                rscale += abs(v)
-                dj -= a * F[oy + k]
-            if K[m + j] >= 0:
-                viol = max(viol, lj - xj, xj - uj)
-            gap += cj * xj
-            box = max(abs(lj), abs(uj) if uj < np.inf else abs(xj))
-            scale += abs(cj * xj) + abs(cj) * box
-            if dj >= 0.0 or uj == np.inf:
-                if dj < 0.0 and -dj > dinf:
-                    dinf = -dj
-                bound = lj
+            k = K[m + j]
+            if k >= 0:
+                F[ox + j] = F[oxB + k]
             else:
-                bound = uj
-            gap -= dj * bound
-            scale += abs(dj * bound)
-        res = 0.0
-        for k in range(m):
-            res += abs(F[ocol + k])
-        if res <= _FAST_RES * rscale or attempt == 2:
+                F[ox + j] = F[oub + j] if K[m + n + j] else F[olb + j]
+        _duals(F, K, m, n, oc, oy, oBi)
+        for attempt in range(5):
+            # one pass over the columns: residual b - A x (in the column scratch) and its scale,
+            # bound violation of the basic values, reduced costs and the duality gap (as
+            # simplex._gap: q(y) = b^T y + sum_j min(d_j lb_j, d_j ub_j))
+            gap = 0.0
+            scale = 0.0
+            rscale = 0.0
+            dinf = 0.0
+            viol = 0.0
+            dbad = False  # a basic cable's reduced cost above rounding: y is not B^-T c_B
+            for k in range(m):
+                v = F[ob + k]
+                F[ocol + k] = v
+                rscale += abs(v)
+                v *= F[oy + k]
+                gap -= v
+                scale += abs(v)
+            for j in range(n):
+                cj = F[oc + j]
+                xj = F[ox + j]
+                lj = F[olb + j]
+                uj = F[oub + j]
+                dj = cj
+                dscale = abs(cj)
+                for k in range(m):
+                    a = F[k * n + j]
+                    v = a * xj
+                    F[ocol + k] -= v
+                    rscale += abs(v)
+                    v = a * F[oy + k]
+                    dj -= v
+                    dscale += abs(v)
+                if K[m + j] >= 0:
+                    viol = max(viol, lj - xj, xj - uj)
+                    F[oal + j] = dj
+                    if abs(dj) > _FAST_RES * dscale:
+                        dbad = True
+                gap += cj * xj
+                box = max(abs(lj), abs(uj) if uj < np.inf else abs(xj))
+                scale += abs(cj * xj) + abs(cj) * box
+                if dj >= 0.0 or uj == np.inf:
+                    if dj < 0.0 and -dj > dinf:
+                        dinf = -dj
+                    bound = lj
+                else:
+                    bound = uj
+                gap -= dj * bound
+                scale += abs(dj * bound)
+            res = 0.0
+            for k in range(m):
+                res += abs(F[ocol + k])
+            if (res <= _FAST_RES * rscale and not dbad) or attempt == 4:
+                break
+            if attempt == 1:  # the updated inverse is not accurate enough: a fresh one
+                if not _invert(F, K, m, n, oBi, ocol):
+                    return SINGULAR, its, 0.0, np.nan, np.nan
+                for k in range(m):
+                    if K[k] < n:
+                        F[ox + K[k]] = 0.0
+                _duals(F, K, m, n, oc, oy, oBi)
+            else:  # a step of iterative refinement of x and y
+                _refine(F, K, m, n, oBi, ox, oy, oal, ocol)
+        gap = abs(gap) / scale if scale > 0.0 else abs(gap)
+        if gap <= _GAP_RETRY or shifted:
             break
-        if attempt == 0:  # one step of iterative refinement: x_B += B^{-1} (b - A x)
-            _refine(F, K, m, n, oBi, ox, ocol)
-    gap = abs(gap) / scale if scale > 0.0 else abs(gap)
+        # the updated reduced costs drifted (a near-tie of nearly parallel cables): finish
+        # with the primal simplex on fresh duals from this (primal feasible) basis
+        out, it2 = _primal(F, K, m, n, max_iter)
+        its += it2
+        shifted = True
+        if out != OPTIMAL_LP:
+            return out, its, 0.0, np.nan, np.nan
     return OPTIMAL_LP, its, viol, gap, dinf
