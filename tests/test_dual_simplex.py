@@ -150,7 +150,7 @@ def test_farkas_row_at_unit_scale():
     nf, ni = scratch_size(m, n)
     F = np.zeros(nf)
     K = np.zeros(ni, dtype=np.int64)
-    ob, olb, oub, oc, ox, oy, *_ = layout(m, n)
+    ob, olb, oub, oc, _, oy, *_ = layout(m, n)
     A = np.array([[1.0, 0.5, -0.2], [0.1, 1.0, 0.3]])
     b = np.array([5.0, 0.2])  # far outside A [0, 1]^3
     F[: m * n] = A.ravel()
