@@ -19,13 +19,14 @@ SEED = 20261216
 RTOL = 1e-9
 
 
-def highs_linf(S, w, lo, hi):
+def highs_linf(S, w, lo, hi, **options):
     """HiGHS on the min-max LP of one pose: ``(status, optimum)``, 0 optimal, 2 infeasible."""
     m, n = S.shape
     bounds = [(a, None if np.isinf(b) else b) for a, b in zip(lo, hi, strict=True)]
     res = linprog(np.r_[np.zeros(n), 1.0], A_ub=np.hstack([np.eye(n), -np.ones((n, 1))]),
                   b_ub=np.zeros(n), A_eq=np.hstack([S, np.zeros((m, 1))]), b_eq=w,
-                  bounds=[*bounds, (None, None)], method="highs")
+                  bounds=[*bounds, (None, None)], method="highs",
+                  options=options or None)
     return res.status, res.fun
 
 
@@ -129,6 +130,45 @@ def test_degenerate_ties():
     lo2[2] = hi2[2] = 3.0  # a fixed cable
     w2 = w + S[:, :, 2] * (3.0 - 2.5)
     check_answer(S, w2, lo2, hi2, solve_linf(S, w2, lo2, hi2))
+
+
+@pytest.mark.parametrize("kind", ["large_tensions", "tiny_wrench", "column_scales"])
+def test_badly_scaled(kind):
+    """Tensions 1e6 times the wrench scale, wrenches 1e-6 of the bounds' scale, and cable
+    columns of sizes 1e-3..1e3: statuses and optima still equal HiGHS's (the kernel scales each
+    pose to unit size; its checks are relative)."""
+    rng = np.random.default_rng(SEED + len(kind))
+    N, m, n = 40, 6, 10
+    S, w, lo, hi = random_batch(rng, m, n, N)
+    if kind == "large_tensions":
+        S, lo, hi, w = S * 1e-3, lo * 1e6, hi * 1e6, w * 1e3
+    elif kind == "tiny_wrench":
+        lo, hi, w = lo * 1e4, hi * 1e4, w * 1e4
+        w[::2] *= 1e-6
+    else:
+        S = S * 10.0 ** rng.uniform(-3, 3, size=(N, 1, n))
+        w = np.einsum("pkj,pj->pk", S, lo + rng.uniform(size=lo.shape) * (hi - lo))
+    check_answer(S, w, lo, hi, solve_linf(S, w, lo, hi))
+
+
+def test_nearly_dependent_rows():
+    """Rows of ``S`` equal up to 1e-7: HiGHS at its default tolerances returns tensions with a
+    residual above 1e-10 (and a lower optimum); at tight tolerances it agrees with the kernel,
+    whose answer passes its own checks, up to the conditioning of these poses."""
+    rng = np.random.default_rng(SEED + 5)
+    N, m, n = 40, 6, 8
+    S, _, lo, hi = random_batch(rng, m, n, N)
+    S[:, -1] = S[:, 0] + 1e-7 * rng.normal(size=(N, n))
+    w = np.einsum("pkj,pj->pk", S, lo + rng.uniform(size=lo.shape) * (hi - lo))
+    res = solve_linf(S, w, lo, hi)
+    assert (res.status == OPTIMAL).all() and (res.certificate <= 1e-10).all()
+    tight = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
+    for p in range(N):
+        status, fun = highs_linf(S[p], w[p], lo[p], hi[p], **tight)
+        assert status == 0 and res.objective[p] == pytest.approx(fun, rel=1e-7)
+    r = np.abs(np.einsum("pkj,pj->pk", S, res.tensions) - w).sum(1)
+    scale = np.abs(w).sum(1) + np.einsum("pkj,pj->p", np.abs(S), res.tensions)
+    assert (r <= 1e-10 * scale).all()
 
 
 def test_zero_wrench_and_zero_matrix():
