@@ -7,8 +7,8 @@ Two robots: the paper's square (m = 2, n = 4; random pose inside it, random unit
 +-600 N / +-200 N m wrench, the robot's own limits 100..5000 N). For each of ``--poses`` poses
 the best of 3 repeats of 30 calls is that pose's time; the table reports the median and the
 90th percentile over the poses of ``allocate(robot, q, w, "qp")`` and ``"lp"`` end to end
-(geometry, unit scale, kernel, verification: one compiled call of the single-pose driver of
-:mod:`cddr_opt.allocation.kernels.pose`, which runs the same per-pose routines as a batch),
+(geometry, unit scale, kernel, verification: one compiled call of the robot driver of
+:mod:`cddr_opt.allocation.kernels.pose`, the driver a batch runs on blocks of poses),
 and of one bare ``daqp.solve`` call on the same QP in the same run (the baseline, its
 constraint vectors built outside the timed call; the ratio is the median of allocate over the
 median of DAQP). Results, with the load average during the run, are written to

@@ -1,8 +1,11 @@
-"""The single-pose path of ``allocate``: one compiled call (:mod:`.allocation.kernels.pose`).
+"""The robot path of ``allocate`` (qp, lp): one compiled driver (:mod:`.allocation.kernels.pose`).
 
-It must be the batch path for one pose: bit-identical tensions, status, objective, residual,
-violation and dual to the pose's row of a batch, for qp and lp, m = 2, 3, 6, at any force
-scale; the same errors as the general path on bad input; the same result types.
+A single pose is the driver on a batch of one, a batch the same driver on blocks of poses:
+bit-identical tensions, status, objective, residual, violation, dual and iterations to the
+pose's row of a batch, and the batch bit-identical to the general path (problem built in
+NumPy, the kernel's own entry point, the NumPy-side scaling and verification), for qp and
+lp, m = 2, 3, 6, every motion pattern, at any force scale, with invalid poses; the same
+errors as the general path on bad input; the same result types.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import pytest
 from cddr_opt import CableRobot, allocate
 from cddr_opt.allocation import dispatch
 from cddr_opt.allocation.problem import build_problem
+from cddr_opt.allocation.registry import method_info
 from cddr_opt.allocation.result import verify_tensions
 from cddr_opt.allocation.status import Status
 from cddr_opt.kinematics import SingularPoseError
@@ -194,3 +198,123 @@ def test_compiled_verification_against_numpy():
     expect = np.isfinite(T).all(axis=1) & (res <= allowed) & (viol <= allowed)
     np.testing.assert_array_equal(ok, expect)
     assert not ok[::7].any()
+
+
+def _general(robot, Q, W, method, lo, hi):
+    """The general path on the same input (NumPy problem, kernel entry point, finalize)."""
+    lo = robot.t_min if lo is None else lo
+    hi = robot.t_max if hi is None else hi
+    problem = build_problem(robot, Q, W, lo, hi, invalid="mark")
+    return dispatch.solve_problem(problem, method_info(method))
+
+
+def _assert_same_batch(a, b):
+    for f in ("tensions", "objective", "residual", "bound_violation", "feasible"):
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f), err_msg=f)
+    assert (a.status == b.status).all()
+    assert a.status.dtype == b.status.dtype == object
+    assert set(a.extras) == set(b.extras)
+    np.testing.assert_array_equal(a.extras["dual"], b.extras["dual"])
+    if "iterations" in b.extras:
+        np.testing.assert_array_equal(a.extras["iterations"], b.extras["iterations"])
+        assert a.extras["iterations"].dtype == np.int64
+    assert a.extras["retried"] == b.extras["retried"]
+    assert (a.method, a.backend) == (b.method, b.backend)
+
+
+@pytest.mark.parametrize("method", ["qp", "lp"])
+@pytest.mark.parametrize("kind", [*BOUNDS, "per pose"], ids=["robot", "scalars", "arrays",
+                                                              "per-pose"])
+@pytest.mark.parametrize("name", ROBOTS)
+def test_batch_driver_bit_identical_to_the_general_path(name, kind, method, monkeypatch):
+    """More poses than a driver chunk and than one block of the thread pool, invalid ones too."""
+    robot = _robot(name)
+    rng = np.random.default_rng(17)
+    N = 4500  # above simplex.PARALLEL_MIN: blocks on the thread pool
+    Q = _poses(robot, N, rng)
+    W = rng.normal(size=(N, robot.dof)) * 10.0 ** rng.integers(-7, 7, (N, 1))
+    if kind == "per pose":
+        lo = rng.uniform(0.0, 1.0, (N, robot.n_cables))
+        hi = lo + rng.uniform(0.0, 50.0, (N, robot.n_cables))
+    else:
+        lo, hi = _bounds(robot, kind)
+    # half the wrenches S t of tensions within the bounds: many optimal poses
+    e_lo = np.broadcast_to(robot.t_min if lo is None else lo, (N, robot.n_cables))[::2]
+    e_hi = np.broadcast_to(robot.t_max if hi is None else hi, (N, robot.n_cables))[::2]
+    T = rng.uniform(e_lo, np.where(np.isfinite(e_hi), e_hi, e_lo + 10.0))
+    W[::2] = (robot.structure_matrix(Q[::2]) @ T[..., None])[..., 0]
+    if kind == "per pose":
+        hi[::97, 0] = np.inf
+        lo[3, 1] = hi[3, 1] + 1.0  # t_min > t_max: this pose alone is invalid
+        hi[4, 2] = np.nan
+    Q[5, 0] = np.nan  # a pose with NaN
+    W[6, 1] = np.inf  # a wrench with infinity
+    Q[7, :robot.dim] = robot.anchors[0] - robot.attachments[0]  # a cable of zero length
+    if robot.dof > robot.dim:
+        Q[7, robot.dim:] = 0.0
+    ref = _general(robot, Q, W, method, lo, hi)
+    calls = []
+    real = dispatch.build_problem
+    monkeypatch.setattr(dispatch, "build_problem", lambda *a, **k: calls.append(1) or real(*a, **k))
+    got = allocate(robot, Q, W, method, lo, hi)
+    assert not calls  # the compiled driver served the batch
+    _assert_same_batch(got, ref)
+    bad = [5, 6, 7] + ([3, 4] if kind == "per pose" else [])
+    assert (got.status[bad] == "invalid input").all()
+    assert (got.status == "optimal").sum() > N // 20
+
+
+@pytest.mark.parametrize("method", ["qp", "lp"])
+def test_batch_driver_shared_wrench_and_lists(method):
+    """A wrench ``(m,)`` shared by every pose, and poses given as a nested list."""
+    robot = _robot("spidar")
+    Q = _poses(robot, 40, np.random.default_rng(2))
+    w = [0.5, -2.0, 9.0]
+    got = allocate(robot, Q.tolist(), w, method, 0.5, 30.0)
+    _assert_same_batch(got, _general(robot, Q, w, method, 0.5, 30.0))
+    one = allocate(robot, Q[3], w, method, 0.5, 30.0)
+    np.testing.assert_array_equal(one.tensions, got.tensions[3])
+
+
+@pytest.mark.parametrize("method", ["qp", "lp"])
+def test_batch_driver_errors_are_the_general_paths(method):
+    """Bad batch input the general path raises for (not one pose's fault) raises the same."""
+    sq = CableRobot.paper_square()
+    Q = np.zeros((3, 2))
+    cases = [
+        (Q, [np.nan, 1.0], None, None),  # a shared wrench with NaN
+        (Q, np.zeros((3, 2)), -1.0, 1.0),  # a shared negative t_min
+        (Q, np.zeros((3, 2)), 2.0, 1.0),  # shared t_min > t_max
+        (Q, np.zeros((3, 2)), 0.0, np.full(4, np.nan)),
+        (Q, np.zeros((2, 2)), None, None),  # wrong number of wrenches
+        (np.zeros((3, 3)), np.zeros((3, 2)), None, None),  # wrong pose width
+    ]
+    for q, w, lo, hi in cases:
+        with pytest.raises((ValueError, TypeError)) as info:
+            allocate(sq, q, w, method, lo, hi)
+        etype, msg = _general_error(sq, q, w, lo, hi)
+        assert isinstance(info.value, etype) and str(info.value) == msg, (w, lo, hi)
+
+
+@pytest.mark.parametrize("method", ["qp", "lp"])
+def test_retry_writes_the_general_paths_answers(method):
+    """The retry hand-off (poses a kernel leaves failed): the general path's rows, written in."""
+    robot = _robot("cogiro")
+    rng = np.random.default_rng(8)
+    Q = _poses(robot, 30, rng)
+    W = robot.holding_wrench(Q) + rng.uniform(-50, 50, (30, 6))
+    X = np.ascontiguousarray(Q)
+    F = np.ascontiguousarray(W)
+    bnd = np.array([np.broadcast_to(robot.t_min, (8,)), np.broadcast_to(robot.t_max, (8,))])
+    bnd = np.ascontiguousarray(bnd.reshape(2, 1, 8))
+    idx = np.array([2, 11, 29])
+    T = np.full((30, 8), -1.0)
+    status = np.full(30, -1, dtype=np.int8)
+    info = np.full((6, 30), -1.0)
+    dispatch._retry_poses(robot, method, X, F, bnd, idx, T, status, info)
+    ref = _general(robot, Q[idx], W[idx], method, None, None)
+    np.testing.assert_array_equal(T[idx], ref.tensions)
+    assert [Status(s).code for s in ref.status] == status[idx].tolist()
+    np.testing.assert_array_equal(info[1, idx], ref.objective)
+    np.testing.assert_array_equal(info[2, idx], ref.residual)
+    assert (T[[0, 1, 3]] == -1.0).all()

@@ -1,10 +1,13 @@
 """``allocate``: build the problem once, solve the valid poses at unit scale, verify.
 
-One pose of a :class:`~cddr_opt.CableRobot` with ``"qp"`` or ``"lp"`` and default options
-(a control loop's call) runs as one compiled call of :mod:`.kernels.pose`: the same per-pose
-geometry, scaling, kernel and verification routines as a batch, so the answer is
-bit-identical to the pose's row in a batch; anything else (and any pose with invalid input,
-or one the kernel cannot certify) takes the general path below.
+A :class:`~cddr_opt.CableRobot` with ``"qp"`` or ``"lp"`` and default options (a control
+loop's single pose, or a batch of poses) runs the compiled robot driver of
+:mod:`.kernels.pose`: geometry, input check, unit scale, the kernel, scale back and
+verification of each pose in one compiled routine, a single pose as a batch of one, a batch
+on blocks of poses on every core. The answers are bit-identical to the general path's below
+(and a pose alone to its row in a batch); a single pose with invalid input or one the kernel
+cannot certify, and every other call, take the general path (a batch's uncertified poses
+alone are re-solved by it, with its retry backend).
 
 The steps, each in one place: :func:`~cddr_opt.allocation.problem.build_problem` (geometry,
 bounds, per-pose validity, the unit-scale factors), the registry's check that the method is
@@ -16,6 +19,7 @@ checked at ``verify_tol`` of the problem's scale before anything is called feasi
 
 from __future__ import annotations
 
+import threading
 import time
 
 import numpy as np
@@ -23,10 +27,10 @@ from numpy.typing import ArrayLike
 
 from ..geometry import GEOMETRY_RTOL, geometry_scale
 from ..models.robot import CableRobot
-from .problem import AllocationProblem, RobotLike, build_problem
+from .problem import AllocationProblem, RobotLike, build_problem, make_bounds
 from .registry import MethodInfo, OptionValue, method_info
 from .result import DEFAULT_VERIFY_TOL, Allocation, MethodOutput, empty_output, finalize
-from .status import INVALID, STATUSES
+from .status import _STATUS_NAMES, FEASIBLE, INVALID, OPTIMAL, STATUSES, Status
 
 __all__ = ["allocate", "solve_problem"]
 
@@ -102,6 +106,8 @@ def allocate(
     """
     if not options and verify_tol == DEFAULT_VERIFY_TOL and type(robot) is CableRobot:
         fast = _one_pose(robot, q, w, method, t_min, t_max)
+        if fast is None and q is not None:
+            fast = _robot_batch(robot, q, w, method, t_min, t_max)
         if fast is not None:
             return fast
     if "x" in options:
@@ -240,13 +246,17 @@ def _scatter(out: MethodOutput, valid: np.ndarray) -> MethodOutput:
                         out.extras_power)
 
 
-# ---------------------------------------------------------------------------- one pose
-#: Per robot (by identity): what the single-pose drivers need, computed once.
+# ---------------------------------------------------------------------------- robot driver
+#: Per robot (by identity): what the compiled drivers need, computed once.
 _ROBOTS: dict[int, tuple] = {}
-#: Bounds rows ``(2, n)`` of scalar ``(t_min, t_max, n)``, shared by calls (never written).
+#: Bounds ``(2, 1, n)`` of scalar ``(t_min, t_max, n)``, shared by calls (never written).
 _BOUND_ROWS: dict[tuple[float, float, int], np.ndarray] = {}
 _POSE_TYPES = (list, tuple, np.ndarray)
 _SCALARS = (float, int)
+#: Per thread: the single-pose inputs ``(1, dof)``, ``(1, m)`` and ``info`` ``(6, 1)``.
+_LOCAL = threading.local()
+#: Whether a status code means verified tensions (``Status.feasible``), by code.
+_FEASIBLE = tuple(s.feasible for s in STATUSES)
 
 
 def _robot_entry(robot: CableRobot) -> tuple | None:
@@ -255,8 +265,8 @@ def _robot_entry(robot: CableRobot) -> tuple | None:
     entry = _ROBOTS.get(key)
     if entry is not None and entry[0] is robot:
         return entry
-    from .kernels.norm2 import _M_TAGS
-    from .kernels.pose import MOTION_CODES, pose_lp, pose_qp
+    from .kernels.feasibility import max_pivots
+    from .kernels.pose import MOTION_CODES, drive_lp, drive_qp, pack_robot
     from .kernels.simplex import MAX_CABLES
 
     m, n = robot.dof, robot.n_cables
@@ -267,12 +277,14 @@ def _robot_entry(robot: CableRobot) -> tuple | None:
             method_info(name).check(m, n, None)
     except ValueError:
         return None
-    bnd = np.ascontiguousarray(np.array([np.broadcast_to(robot.t_min, (n,)),
-                                         np.broadcast_to(robot.t_max, (n,))], dtype=float))
-    opts = np.array([GEOMETRY_RTOL * geometry_scale(robot), DEFAULT_VERIFY_TOL])
-    entry = (robot, MOTION_CODES[robot.motion], np.ascontiguousarray(robot.anchors, float),
-             np.ascontiguousarray(robot.attachments, float), bnd, opts, _M_TAGS[m], m, n,
-             robot.dof, pose_qp, pose_lp)
+    lo, hi = _robot_bounds(robot, 0.0, None, None)
+    bnd = np.ascontiguousarray(np.array([np.broadcast_to(lo, (n,)), np.broadcast_to(hi, (n,))],
+                                        dtype=float).reshape(2, 1, n))
+    rob = pack_robot(MOTION_CODES[robot.motion], robot.anchors, robot.attachments,
+                     GEOMETRY_RTOL * geometry_scale(robot), DEFAULT_VERIFY_TOL, max_pivots(m, n))
+    from .kernels.norm2 import _M_TAGS
+
+    entry = (robot, rob, bnd, _M_TAGS[m], m, n, robot.dof, drive_qp, drive_lp)
     if len(_ROBOTS) >= 64:
         _ROBOTS.clear()
     _ROBOTS[key] = entry
@@ -287,65 +299,163 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
     (a list, tuple or 1-D array of the robot's width), one wrench, and bounds None (the
     robot's limits), scalars or ``(n,)`` arrays. None (the general path, with its checks and
     messages) for anything else, for invalid input, and for a pose the kernel could not
-    certify (the general path's retry backend decides). The answer is bit-identical to the
-    pose's row in a batch: the same compiled per-pose routines run in both.
+    certify (the general path's retry backend decides). The driver is the batch path's own
+    (:func:`_robot_batch` runs it on blocks of poses), so the answer is bit-identical to the
+    pose's row in a batch.
     """
     if method != "qp" and method != "lp":
         return None
-    if type(q) not in _POSE_TYPES or type(w) not in _POSE_TYPES:
+    tq, tw = type(q), type(w)
+    if tq not in _POSE_TYPES or tw not in _POSE_TYPES:
         return None
     entry = _robot_entry(robot)
     if entry is None:
         return None
-    _, code, A, B, bnd, opts, mt, m, n, dof, pose_qp, pose_lp = entry
-    try:
-        X = np.array(q, dtype=np.float64, ndmin=2)
-        f = np.array(w, dtype=np.float64, ndmin=2)
-    except (TypeError, ValueError):
+    _, rob, bnd, mt, m, n, dof, drive_qp, drive_lp = entry
+    # one pose and one wrench (no leading axis of length 1: that is a batch of one)
+    if (getattr(q, "ndim", 1) != 1 or getattr(w, "ndim", 1) != 1
+            or len(q) != dof or len(w) != m):  # type: ignore[arg-type]
         return None
-    if X.shape != (1, dof) or f.shape != (1, m):
+    try:
+        bufs = _LOCAL.buffers
+    except AttributeError:
+        bufs = _LOCAL.buffers = {}
+    key = 8 * dof + m
+    buf = bufs.get(key)
+    if buf is None:
+        buf = bufs[key] = (np.empty((1, dof)), np.empty((1, m)), np.empty((6, 1)))
+    X, F, info = buf  # this thread's inputs (the driver releases the GIL)
+    try:
+        X[0] = q
+        F[0] = w
+    except (TypeError, ValueError):
         return None
     if t_min is not None or t_max is not None:
         bnd = _bound_rows(bnd, t_min, t_max, n)
         if bnd is None:
             return None
-    out = np.empty(n + m + 7)
+    T = np.empty((1, n))
+    D = np.empty((1, m))
     start = time.perf_counter()
     if method == "qp":
-        pose_qp(code, A, B, X, f, bnd, opts, mt, out)
+        drive_qp(rob, X, F, bnd, 0, 1, T, D, info, mt)
     else:
-        pose_lp(code, A, B, X, f, bnd, opts, m, out)
+        drive_lp(rob, X, F, bnd, 0, 1, T, D, info)
     elapsed = time.perf_counter() - start
-    st, obj, res, viol, feas, its, flag = out[n + m:].tolist()
+    st, obj, res, viol, its, flag = info.ravel().tolist()
     if flag != 0.0:
         return None
-    extras: dict = {"dual": out[None, n:n + m]}
+    extras: dict = {"dual": D}
     if method == "qp":
         extras["iterations"] = np.array([int(its)], dtype=np.int64)
     extras["retried"] = 0
-    return Allocation.one_pose(out[:n], feas == 1.0, STATUSES[int(st)], obj, res, viol,
-                               method, "batch", elapsed, extras)
+    code = int(st)
+    return Allocation.one_pose(T[0], _FEASIBLE[code], STATUSES[code], obj, res, viol, method,
+                               "batch", elapsed, extras)
 
 
 def _bound_rows(default: np.ndarray, t_min: ArrayLike | None, t_max: ArrayLike | None,
                 n: int) -> np.ndarray | None:
-    """Return the ``(2, n)`` bounds of scalar or ``(n,)`` bounds (None: the general path)."""
-    lo: ArrayLike = default[0] if t_min is None else t_min
-    hi: ArrayLike = default[1] if t_max is None else t_max
+    """Return the ``(2, 1, n)`` bounds of scalar or ``(n,)`` bounds (None: the general path)."""
+    lo: ArrayLike = default[0, 0] if t_min is None else t_min
+    hi: ArrayLike = default[1, 0] if t_max is None else t_max
     if type(lo) in _SCALARS and type(hi) in _SCALARS:
         key = (float(lo), float(hi), n)  # type: ignore[arg-type]
         rows = _BOUND_ROWS.get(key)
         if rows is None:
             if len(_BOUND_ROWS) >= 256:
                 _BOUND_ROWS.clear()
-            rows = _BOUND_ROWS[key] = np.array([np.full(n, key[0]), np.full(n, key[1])])
+            rows = np.empty((2, 1, n))
+            rows[0] = key[0]
+            rows[1] = key[1]
+            _BOUND_ROWS[key] = rows
         return rows
-    try:
-        rows = np.empty((2, n))
-        rows[0] = lo
-        rows[1] = hi
-    except (TypeError, ValueError):
-        return None
     if np.ndim(lo) > 1 or np.ndim(hi) > 1:
         return None
+    try:
+        rows = np.empty((2, 1, n))
+        rows[0, 0] = lo
+        rows[1, 0] = hi
+    except (TypeError, ValueError):
+        return None
     return rows
+
+
+def _writeable(a: np.ndarray) -> np.ndarray:
+    """Return ``a`` C-contiguous, writeable float64 (the drivers' one compiled type)."""
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    return a if a.flags.writeable else a.copy()
+
+
+def _robot_batch(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, method: str,
+                 t_min: ArrayLike | None, t_max: ArrayLike | None) -> Allocation | None:
+    """Allocate a batch of a robot's poses with the compiled driver on every core, or None.
+
+    Serves ``"qp"`` and ``"lp"`` with default options for poses ``(N, dof)``, wrenches
+    ``(m,)`` or ``(N, m)`` and any bounds the general path takes (validated by
+    :func:`~cddr_opt.allocation.problem.make_bounds`, which raises the general path's
+    messages for a shared row). Each pose runs the single-pose driver (geometry, input check,
+    unit scale, kernel, scale back, verification; invalid input gets status ``invalid
+    input``); poses the kernel leaves ``solver failed``/``verification failed`` are re-solved
+    by the general path (its retry backend), exactly as there. None (the general path) for
+    any other input.
+    """
+    if method != "qp" and method != "lp":
+        return None
+    entry = _robot_entry(robot)
+    if entry is None:
+        return None
+    _, rob, bnd, _, m, n, dof, _, _ = entry
+    try:
+        X = np.asarray(q, dtype=np.float64)
+        F = np.asarray(w, dtype=np.float64)
+    except (TypeError, ValueError):
+        return None
+    if X.ndim != 2 or X.shape[1] != dof or X.shape[0] == 0:
+        return None
+    N = X.shape[0]
+    if F.shape == (m,) or F.shape == (1, m):
+        F = F.reshape(1, m)
+        if not np.isfinite(F).all():
+            return None  # the general path raises (not one pose's fault)
+    elif F.shape != (N, m):
+        return None
+    if t_min is not None or t_max is not None:
+        lo = bnd[0, 0] if t_min is None else t_min
+        hi = bnd[1, 0] if t_max is None else t_max
+        try:
+            bounds, _ = make_bounds(lo, hi, N, n, per_pose=True)
+        except (TypeError, ValueError):
+            return None  # the general path raises its message
+        bnd = np.stack([bounds.lo, bounds.hi])
+    X, F = _writeable(X), _writeable(F)
+    from .kernels.pose import run_driver
+
+    start = time.perf_counter()
+    T, D, info = run_driver(method, rob, X, F, bnd, m)
+    status = info[0].astype(np.int8)
+    retry = np.flatnonzero(info[5] == 2.0)
+    if retry.size:
+        _retry_poses(robot, method, X, F, bnd, retry, T, status, info)
+    elapsed = time.perf_counter() - start
+    extras: dict = {"dual": D}
+    if method == "qp":
+        extras["iterations"] = info[4].astype(np.int64)
+    extras["retried"] = int(retry.size)
+    feasible = (status == OPTIMAL) | (status == FEASIBLE)
+    return Allocation(T, feasible, _STATUS_NAMES.take(status), info[1], info[2], info[3],
+                      method, "batch", elapsed, extras)
+
+
+def _retry_poses(robot: CableRobot, method: str, X: np.ndarray, F: np.ndarray, bnd: np.ndarray,
+                 idx: np.ndarray, T: np.ndarray, status: np.ndarray, info: np.ndarray) -> None:
+    """Re-solve poses ``idx`` by the general path (its retry backend) and write their answers."""
+    sub = solve_problem(build_problem(robot, X[idx], F if F.shape[0] == 1 else F[idx],
+                                      bnd[0] if bnd.shape[1] == 1 else bnd[0][idx],
+                                      bnd[1] if bnd.shape[1] == 1 else bnd[1][idx],
+                                      invalid="mark"), method_info(method))
+    T[idx] = sub.tensions
+    status[idx] = [Status(s).code for s in np.atleast_1d(sub.status)]
+    info[1, idx] = sub.objective
+    info[2, idx] = sub.residual
+    info[3, idx] = sub.bound_violation

@@ -135,10 +135,17 @@ class Allocation:
         Allocation
         """
         obj = object.__new__(cls)
-        obj.__dict__.update(tensions=tensions, feasible=feasible, status=status,
-                            objective=objective, residual=residual,
-                            bound_violation=bound_violation, method=method, backend=backend,
-                            solve_time=solve_time, extras=extras)
+        d = obj.__dict__  # item by item: ~2x faster than update() with keywords
+        d["tensions"] = tensions
+        d["feasible"] = feasible
+        d["status"] = status
+        d["objective"] = objective
+        d["residual"] = residual
+        d["bound_violation"] = bound_violation
+        d["method"] = method
+        d["backend"] = backend
+        d["solve_time"] = solve_time
+        d["extras"] = extras
         return obj
 
     @property

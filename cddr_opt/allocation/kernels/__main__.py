@@ -11,7 +11,8 @@ from . import pose, warm
 def main(argv: list[str]) -> int:
     """Warm the kernels for the wrench dimensions given (default all) and print the time.
 
-    Also the single-pose drivers (:func:`.pose.warm`: ``m`` = 2, 3, 6, the motion patterns').
+    Also the robot drivers of ``allocate`` (:func:`.pose.warm`: ``m`` = 2, 3, 6, the motion
+    patterns').
     """
     ms: list[int | None] = [int(a) for a in argv] or [None]
     t0 = time.perf_counter()

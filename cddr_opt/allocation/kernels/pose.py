@@ -1,47 +1,61 @@
-"""Compiled single-pose drivers and the one output check (verification) of every allocation.
+"""The compiled drivers of ``allocate(robot, q, w, "qp"/"lp")`` and the one output check.
 
-A control loop calls ``allocate(robot, q, w, "qp")`` for one pose at a time; through the
-general front end that call costs hundreds of microseconds of Python and NumPy (validation,
-:class:`~cddr_opt.allocation.problem.AllocationProblem`, a batch of one, the NumPy check),
-against ~1 us of compiled solve. This module runs the whole single-pose pipeline in *one*
-compiled call, from the *same* compiled per-pose routines the batch path runs:
+A robot's ``qp`` or ``lp`` allocation, for one pose or a batch, runs as *one* compiled driver
+per method (:func:`drive_qp`, :func:`drive_lp`) over a range of poses ``[p0, p1)``, in chunks
+of :data:`_CHUNK` poses, each chunk from its poses to its verified answers:
 
 * geometry: the pattern's routine of :mod:`cddr_opt.geometry` (``_point2``, ``_point3``,
-  ``_planar_body``, ``_spatial_body``) on a batch of one;
-* the input check of the front end (finite wrench, ``0 <= t_min <= t_max``, ``t_min``
-  finite) -- any failure hands the call back to the general path, which raises its message;
+  ``_planar_body``, ``_spatial_body``);
+* the input check of the front end (finite pose and wrench, ``0 <= t_min <= t_max``,
+  ``t_min`` finite, no cable of zero length): a pose that fails it gets status ``invalid
+  input`` (flag 1; a single pose's caller raises the general path's message instead);
 * the unit-scale normalisation of :func:`~cddr_opt.allocation.problem.force_scale` (a power
   of two, exact);
-* the kernel's own per-pose range routine: :func:`.norm2._solve_range` (``qp``) or
-  :func:`.linear._linear_range` (``lp``) on poses ``[0, 1)``;
+* the kernel's own per-pose range routine on the chunk's valid poses:
+  :func:`.norm2._solve_range` (``qp``) or :func:`.linear._linear_range` (``lp``), called with
+  the argument types the kernels' own entry points use (one compiled signature each);
 * the scale back (exact) and :func:`verify_pose`, the check that
-  :func:`~cddr_opt.allocation.result.verify_tensions` runs on every pose of a batch
-  (:func:`verify_range`).
+  :func:`~cddr_opt.allocation.result.verify_tensions` runs on every pose of the general path
+  (:func:`verify_range`); poses the kernel leaves ``solver failed``/``verification failed``
+  are flagged (2) for the caller's retry backend.
 
-So a pose alone and the same pose in a batch give bit-identical tensions, statuses,
-residuals and violations (``tests/test_latency_path.py``). The drivers write one float
-array passed in (``n + m + 7`` values, :data:`OUT_FIELDS`): numba boxes no object.
+A single pose is a batch of one (``p0 = 0, p1 = 1``); a batch runs the same driver on blocks
+of poses on every core (:func:`run_driver`, through :func:`.simplex.run_blocks`). So a pose
+alone and the same pose in a batch give bit-identical tensions, statuses, residuals,
+violations, duals and iteration counts, and both equal the general path's answer
+(``tests/test_latency_path.py``). The robot's constants (motion code, anchors,
+attachments, tolerances) are one packed float array (:func:`pack_robot`): numba's dispatch
+costs about 0.07 us an argument.
 
-Compilation: :func:`pose_qp` is specialised per ``m`` (as :func:`.norm2._solve_range`),
-:func:`pose_lp` and :func:`verify_range` once for every ``m``; the kernels they call are
-reused (numba links the kernels' compiled code). :func:`warm` compiles them and
-``python -m cddr_opt.allocation.kernels`` calls it. Measured on the shared 2-core machine
-(load average about 5), with the kernels already cached: the first ``m`` costs about 9 s of
-CPU time (the LP driver, the verification and the front and back parts once, plus
-:func:`pose_qp` at that ``m``), each further ``m`` about 4 s more; a later process loads
-them from numba's cache in about 0.05 s of CPU time per ``m``.
+Compilation: :func:`drive_qp` is specialised per ``m`` (as :func:`.norm2._solve_range`),
+:func:`drive_lp` and :func:`verify_range` once for every ``m``. A driver links the kernel it
+calls, and numba optimises and generates machine code for the linked kernel again inside the
+driver (that, not a second set of argument types, is the drivers' compile cost: on a quiet
+machine with the kernels cached, ``drive_qp`` at one ``m`` costs about as much CPU time as
+the kernel's own first compile). Measured in a fresh cache on the shared 2-core machine (load
+average about 3, CPU time): the first ``allocate(robot, q, w, "qp")`` at ``m = 2`` costs
+about 22 s (the kernel's own compile, about 12 s, plus the driver's), the first ``"lp"``
+about 17 s more (the LP kernel about 13 s); batches then compile nothing more (they run
+the same drivers; before, with the single-pose drivers passing literal integers, the kernels
+were compiled twice, ``Literal[int]`` and ``int64``, and a first batch cost 10 s more).
+:func:`warm` compiles the drivers and ``python -m cddr_opt.allocation.kernels`` calls it; a
+later process loads them from numba's cache.
 
 Caveat for maintainers (as in :mod:`.linear`): numba's cache does not track calls across
 modules, so after editing :mod:`cddr_opt.geometry`, :mod:`.norm2`, :mod:`.linear` or
 :mod:`.simplex` delete this module's entries of numba's cache directory too, or the drivers
-keep running the old code (``tests/test_latency_path.py`` then finds the single pose and
-the batch apart).
+keep running the old code (``tests/test_latency_path.py`` then finds the driver and the
+general path apart).
 
-Cost of one call (``benchmarks/bench_latency.py``, results in
-``benchmarks/results/latency.json``): about 8 us for ``allocate(robot, q, w, "qp")`` at
-``m = 2`` and 10 us at ``m = 6``, of which the compiled call is about 3 us (the solve about
-1 us, the rest numba's dispatch of nine arguments and the scratch arrays) and the rest the
-Python side (converting ``q`` and ``w``, the :class:`~cddr_opt.allocation.result.Allocation`).
+Cost (``benchmarks/bench_latency.py`` and ``benchmarks/bench_allocate.py``, results in
+``benchmarks/results/latency.json`` and ``allocate.json``): in CPU time on one thread,
+``drive_qp`` costs about 0.15 us a pose more than the kernel's own range routine at ``m = 2``
+(geometry 0.05 us, the check, scaling and verification the rest), so ``allocate(robot, Q, W,
+"qp")`` on 1M poses of the paper's square costs about 0.6 us of CPU time a pose (0.4 us of
+it the kernel). A single pose costs about 3 us of compiled call (numba's dispatch of ten
+arguments and the kernel's scratch about 2 us of it, the solve well under 1 us) plus the
+Python side of :func:`~cddr_opt.allocate` (the inputs written into this thread's buffers, the
+:class:`~cddr_opt.allocation.result.Allocation`).
 """
 
 from __future__ import annotations
@@ -52,47 +66,69 @@ import numpy as np
 from numba import njit
 
 from ...geometry import _planar_body, _point2, _point3, _spatial_body
-from ..status import FAILED, FEASIBLE, OPTIMAL, UNVERIFIED
+from ..status import FAILED, FEASIBLE, INVALID, OPTIMAL, UNVERIFIED
 from .linear import _linear_range
 from .norm2 import _M_TAGS, DEFAULT_MAX_ITER, _solve_range
 from .norm2 import DEFAULT_TOL as QP_TOL
 from .simplex import DEFAULT_TOL as LP_TOL
+from .simplex import run_blocks
 
-__all__ = ["MOTION_CODES", "OUT_FIELDS", "pose_lp", "pose_qp", "verify_pose", "verify_range",
-           "warm"]
+__all__ = ["INFO_FIELDS", "MOTION_CODES", "ROBOT_HEADER", "drive_lp", "drive_qp", "pack_robot",
+           "run_driver", "verify_pose", "verify_range", "warm"]
 
 #: Motion pattern -> the driver's geometry code.
 MOTION_CODES = {"2T": 0, "3T": 1, "1R2T": 2, "3R3T": 3}
-#: The driver's output after ``tensions (n)`` and ``dual (m)``: one value each.
-OUT_FIELDS = ("status", "objective", "residual", "violation", "feasible", "iterations", "flag")
-#: ``flag`` values: 0 answered; 1 invalid input (the general path raises its message);
-#: 2 the kernel left the pose ``solver failed``/``verification failed`` (the general path's
-#: retry backend decides).
+#: Rows of the drivers' ``info`` output ``(6, N)``, one value a pose each.
+INFO_FIELDS = ("status", "objective", "residual", "violation", "iterations", "flag")
+#: ``flag`` values: 0 answered; 1 invalid input (status ``invalid input``; a single pose's
+#: caller raises the general path's message); 2 the kernel left the pose ``solver failed`` or
+#: ``verification failed`` (the caller's retry backend decides).
 FLAG_OK, FLAG_INVALID, FLAG_RETRY = 0, 1, 2
+#: Entries of the packed robot array before the anchors: geometry code, zero-length tolerance
+#: [m], verification tolerance, the LP pivot cap (:func:`pack_robot`).
+ROBOT_HEADER = 4
 #: Force scales [N] outside this range are normalised (as :data:`problem.UNIT_RANGE`).
 _UNIT_LO, _UNIT_HI = 1e-3, 1e3
+#: Poses per chunk of a driver call (scratch allocated once a chunk).
+_CHUNK = 256
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def verify_pose(S, F, lo, hi, T, p, pb, tol):  # pragma: no cover - compiled
     """Return ``(residual, violation, ok)`` of pose ``p`` (bounds row ``pb``).
 
-    ``residual = |S t - w|_2`` [N] (overflow-safe, as ``hypot``), ``violation`` the largest
+    ``residual = |S t - w|_2`` [N] (``sqrt`` of the sum of squares; ``hypot`` where the
+    squares would overflow or underflow), ``violation`` the largest
     ``max(t_min - t, t - t_max, 0)`` [N]; ``ok`` when both are within ``tol (|w|_2 + sum_i
     |t_i| + max_i b_i)`` with ``b_i = t_max_i`` where finite else ``t_min_i``, and every
     tension finite.
     """
     m = S.shape[1]
     n = S.shape[2]
-    res = 0.0
-    fn = 0.0
+    res2 = 0.0
+    fn2 = 0.0
     for a in range(m):
         r = 0.0
         for j in range(n):
             r += S[p, a, j] * T[p, j]
         r -= F[p, a]
-        res = math.hypot(res, r)
-        fn = math.hypot(fn, F[p, a])
+        res2 += r * r
+        fn2 += F[p, a] * F[p, a]
+    if 1e-290 < res2 < 1e290:
+        res = math.sqrt(res2)
+    else:  # squares that overflow or underflow (or NaN): the hypot chain
+        res = 0.0
+        for a in range(m):
+            r = 0.0
+            for j in range(n):
+                r += S[p, a, j] * T[p, j]
+            res = math.hypot(res, r - F[p, a])
+    if 1e-290 < fn2 < 1e290:
+        fn = math.sqrt(fn2)
+    else:
+        fn = 0.0
+        for a in range(m):
+            fn = math.hypot(fn, F[p, a])
     viol = 0.0
     asum = 0.0
     bm = -np.inf
@@ -123,155 +159,332 @@ def verify_range(S, F, lo, hi, T, tol, res, viol, ok):  # pragma: no cover - com
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _front(code, A, B, X, f, bnd, tiny, m):  # pragma: no cover - compiled
-    """Geometry, input check and unit scale of one pose: ``(S, lo, hi, fu, s, valid)``.
+def _scratch(k, m, n, d, dof):  # pragma: no cover - compiled
+    """Return one chunk's scratch (``k`` poses): one allocation carved into C arrays.
 
-    ``lo``, ``hi`` ``(1, n)`` and ``fu`` ``(1, m)`` are at unit scale (divided by ``s``).
+    (One block rather than twenty arrays: each allocation costs ~30-50 ns, which is a tenth
+    of a single pose's compiled call.)
     """
-    n = A.shape[0]
-    S = np.empty((1, m, n))
-    L = np.empty((1, n))
-    valid = np.empty(1, dtype=np.bool_)
+    size = k * (dof + 3 * n + d * n + m * n + 4 * m + 5) + 2 * n + (k + 7) // 8 * 2
+    ar = np.empty(size)
+    o = 0
+    Xc = ar[o:o + k * dof].reshape((k, dof))
+    o += k * dof
+    U = ar[o:o + k * d * n].reshape((k, d, n))
+    o += k * d * n
+    S = ar[o:o + k * m * n].reshape((k, m, n))
+    o += k * m * n
+    rows_n = ar[o:o + 3 * k * n].reshape((3, k, n))
+    o += 3 * k * n
+    rows_m = ar[o:o + 4 * k * m].reshape((4, k, m))
+    o += 4 * k * m
+    rows_1 = ar[o:o + 3 * k].reshape((3, k))
+    o += 3 * k
+    L, lo, hi = rows_n[0], rows_n[1], rows_n[2]
+    Fo, fu, lam, fk = rows_m[0], rows_m[1], rows_m[2], rows_m[3]
+    sv, ob, ce = rows_1[0], rows_1[1], rows_1[2]
+    idx = ar[o:o + k].view(np.int64)
+    o += k
+    its = ar[o:o + k].view(np.int64)
+    o += k
+    b8 = (k + 7) // 8
+    st = ar[o:o + b8].view(np.int8)[:k]
+    o += b8
+    valid = ar[o:o + b8].view(np.bool_)[:k]
+    o += b8
+    wt = ar[o:o + n].reshape((1, n))
+    o += n
+    ref = ar[o:o + n].reshape((1, n))
+    for j in range(n):
+        wt[0, j] = 1.0
+        ref[0, j] = 0.0
+    d0 = ar[0:0].reshape((0, m))
+    return Xc, L, U, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, ref, d0, idx, its, st, valid
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _front(rob, X, F, bnd, c0, Xc, L, U, S, lo, hi, Fo, fu, sv, idx,
+           valid):  # pragma: no cover - compiled
+    """Geometry, input check and unit scale of poses ``c0 .. c0 + k``; return how many are valid.
+
+    The valid poses are packed to the front (``idx`` their offsets in the chunk): ``S``, the
+    wrench ``Fo`` [N] and at unit scale ``fu``, the bounds ``lo``, ``hi`` divided by the pose's
+    power of two ``sv`` (:func:`~cddr_opt.allocation.problem.force_scale`, exact).
+    """
+    k, dof = Xc.shape
+    m, n = S.shape[1], S.shape[2]
+    code = int(rob[0])
+    tiny = rob[1]
+    d = U.shape[1]
+    A = rob[ROBOT_HEADER:ROBOT_HEADER + n * d].reshape((n, d))
+    B = rob[ROBOT_HEADER + n * d:ROBOT_HEADER + 2 * n * d].reshape((n, d))
+    for i in range(k):
+        for a in range(dof):
+            Xc[i, a] = X[c0 + i, a]
     if code == 0:
-        _point2(X, A, tiny, L, S, valid)
+        _point2(Xc, A, tiny, L, S, valid)
     elif code == 1:
-        _point3(X, A, tiny, L, S, valid)
+        _point3(Xc, A, tiny, L, S, valid)
     elif code == 2:
-        _planar_body(X, A, B, tiny, L, np.empty((1, 2, n)), S, valid)
+        _planar_body(Xc, A, B, tiny, L, U, S, valid)
     else:
-        _spatial_body(X, A, B, tiny, L, np.empty((1, 3, n)), S, valid)
-    ok = valid[0]
-    # force_scale: max(|w|_inf, largest finite t_max, largest t_min)
-    sc = 0.0
-    for a in range(m):
-        v = f[0, a]
-        ok = ok and abs(v) < np.inf
-        sc = max(sc, abs(v))
-    for j in range(n):
-        lj, hj = bnd[0, j], bnd[1, j]
-        ok = ok and abs(lj) < np.inf and lj >= 0.0 and hj >= lj
-        sc = max(sc, lj)
-        if abs(hj) < np.inf:
-            sc = max(sc, hj)
-    s = 1.0
-    if ok and sc > 0.0 and (sc < _UNIT_LO or sc > _UNIT_HI):
-        s = math.ldexp(1.0, math.frexp(sc)[1])  # s in (sc, 2 sc]: exact scaling
-    lo = np.empty((1, n))
-    hi = np.empty((1, n))
-    fu = np.empty((1, m))
-    for j in range(n):
-        lo[0, j] = bnd[0, j] / s
-        hi[0, j] = bnd[1, j] / s
-    for a in range(m):
-        fu[0, a] = f[0, a] / s
-    return S, lo, hi, fu, s, ok
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _outputs(m, n):  # pragma: no cover - compiled
-    """Return a kernel's output arrays for one pose (as :func:`.simplex.run_kernel`)."""
-    return (np.empty((1, n)), np.empty(1, dtype=np.int8), np.empty(1), np.empty((1, m)),
-            np.empty(1, dtype=np.int64), np.empty(1), np.empty((1, m)))
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _back(out, S, f, bnd, T, st, ob, lam, it, s, obj_power, dual_power, vtol, m,
-          n):  # pragma: no cover - compiled
-    """Scale one answer back, verify it (:func:`verify_pose`) and write ``out``."""
-    if st == FAILED or st == UNVERIFIED:  # the general path's retry backend decides
-        out[n + m + 6] = FLAG_RETRY
-        return
-    lo = bnd[0:1]
-    hi = bnd[1:2]
-    for j in range(n):
-        T[0, j] = T[0, j] * s
-    res, viol, ok = verify_pose(S, f, lo, hi, T, 0, 0, vtol)
-    claimed = st == OPTIMAL or st == FEASIBLE
-    if claimed and not ok:
-        st = UNVERIFIED
-    feas = claimed and ok
-    sd = s if dual_power == 1 else 1.0
-    for a in range(m):
-        out[n + a] = lam[0, a] * sd
-    if feas:
+        _spatial_body(Xc, A, B, tiny, L, U, S, valid)
+    shared = bnd.shape[1] == 1
+    one_f = F.shape[0] == 1
+    kv = 0
+    for i in range(k):
+        p = c0 + i
+        pb = 0 if shared else p
+        pf = 0 if one_f else p
+        # the front end's check: finite wrench, 0 <= t_min <= t_max, t_min finite; and
+        # force_scale = max(|w|_inf, largest finite t_max, largest t_min)
+        ok = valid[i]
+        sc = 0.0
+        for a in range(m):
+            v = F[pf, a]
+            ok = ok and abs(v) < np.inf
+            sc = max(sc, abs(v))
         for j in range(n):
-            out[j] = T[0, j]
-        out[n + m + 1] = ob * (s * s if obj_power == 2 else s)
-        out[n + m + 2] = res
-        out[n + m + 3] = viol
-    else:
-        for j in range(n):
-            out[j] = np.nan
-        out[n + m + 1] = np.nan
-        out[n + m + 2] = np.nan
-        out[n + m + 3] = np.nan
-    out[n + m] = st
-    out[n + m + 4] = 1.0 if feas else 0.0
-    out[n + m + 5] = it
-    out[n + m + 6] = FLAG_OK
+            lj, hj = bnd[0, pb, j], bnd[1, pb, j]
+            ok = ok and abs(lj) < np.inf and lj >= 0.0 and hj >= lj
+            sc = max(sc, lj)
+            if abs(hj) < np.inf:
+                sc = max(sc, hj)
+        if not ok:
+            continue
+        s = 1.0
+        if sc > 0.0 and (sc < _UNIT_LO or sc > _UNIT_HI):
+            s = math.ldexp(1.0, math.frexp(sc)[1])  # s in (sc, 2 sc]: exact scaling
+        if kv != i:
+            for a in range(m):
+                for j in range(n):
+                    S[kv, a, j] = S[i, a, j]
+        for a in range(m):
+            Fo[kv, a] = F[pf, a]
+        if s == 1.0:  # x / 1 == x: the division skipped, bit for bit the same
+            for a in range(m):
+                fu[kv, a] = F[pf, a]
+            for j in range(n):
+                lo[kv, j] = bnd[0, pb, j]
+                hi[kv, j] = bnd[1, pb, j]
+        else:
+            for a in range(m):
+                fu[kv, a] = F[pf, a] / s
+            for j in range(n):
+                lo[kv, j] = bnd[0, pb, j] / s
+                hi[kv, j] = bnd[1, pb, j] / s
+        sv[kv] = s
+        idx[kv] = i
+        kv += 1
+    return kv
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def pose_qp(code, A, B, X, f, bnd, opts, mt, out):  # pragma: no cover - compiled
-    """Solve one pose's ``qp`` (unit weights, ``t_ref = 0``) from its geometry to its check.
+def _prepare(rob, X, F, bnd, c0, c1, m):  # pragma: no cover - compiled
+    """Scratch and :func:`_front` of poses ``c0 <= p < c1``: the kernel's inputs and outputs.
+
+    Returns the number of valid poses, the chunk's size, then the arrays :func:`drive_qp`
+    passes on (the kernel writes its tensions over the cable lengths, not needed past the
+    check).
+    """
+    n = bnd.shape[2]
+    dof = X.shape[1]
+    d = 3 if rob[0] == 1.0 or rob[0] == 3.0 else 2
+    k = c1 - c0
+    (Xc, L, U, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, ref, d0, idx, its, st,
+     valid) = _scratch(k, m, n, d, dof)
+    kv = _front(rob, X, F, bnd, c0, Xc, L, U, S, lo, hi, Fo, fu, sv, idx, valid)
+    return kv, k, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, ref, d0, idx, its, st, L
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, obj_power, dual_power, T,
+          D, info):  # pragma: no cover - compiled
+    """Scale the chunk's answers back, verify them (:func:`verify_pose`), write the outputs."""
+    m, n = S.shape[1], S.shape[2]
+    vtol = rob[2]
+    shared = bnd.shape[1] == 1
+    lo_o = bnd[0]
+    hi_o = bnd[1]
+    v = 0
+    for i in range(k):
+        p = c0 + i
+        if v == kv or idx[v] != i:  # invalid input
+            for j in range(n):
+                T[p, j] = np.nan
+            for a in range(m):
+                D[p, a] = np.nan
+            info[0, p] = INVALID
+            info[1, p] = np.nan
+            info[2, p] = np.nan
+            info[3, p] = np.nan
+            info[4, p] = 0.0
+            info[5, p] = FLAG_INVALID
+            continue
+        s = sv[v]
+        sd = s if dual_power == 1 else 1.0
+        for a in range(m):
+            D[p, a] = lam[v, a] * sd
+        info[4, p] = its[v]
+        code = st[v]
+        feas = False
+        res = viol = np.nan
+        flag = FLAG_OK
+        if code == FAILED or code == UNVERIFIED:  # the retry backend decides
+            flag = FLAG_RETRY
+        else:
+            if s != 1.0:
+                for j in range(n):
+                    Tk[v, j] = Tk[v, j] * s
+            res, viol, ok = verify_pose(S, Fo, lo_o, hi_o, Tk, v, 0 if shared else p, vtol)
+            claimed = code == OPTIMAL or code == FEASIBLE
+            if claimed and not ok:
+                code = UNVERIFIED
+            feas = claimed and ok
+        if feas:
+            for j in range(n):
+                T[p, j] = Tk[v, j]
+            info[1, p] = ob[v] * (s * s if obj_power == 2 else s)
+            info[2, p] = res
+            info[3, p] = viol
+        else:
+            for j in range(n):
+                T[p, j] = np.nan
+            info[1, p] = np.nan
+            info[2, p] = np.nan
+            info[3, p] = np.nan
+        info[0, p] = code
+        info[5, p] = flag
+        v += 1
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def drive_qp(rob, X, F, bnd, p0, p1, T, D, info, mt):  # pragma: no cover - compiled
+    """Solve poses ``p0 <= p < p1`` of a robot's ``qp`` (unit weights, ``t_ref = 0``).
+
+    From the pose to the verified answer: geometry, input check, unit scale, the kernel's own
+    per-pose routine :func:`.norm2._solve_range`, scale back, :func:`verify_pose`.
+
+    Parameters
+    ----------
+    rob : ndarray
+        The robot, packed by :func:`pack_robot`.
+    X : ndarray ``(N, dof)``
+        Poses [m, rad].
+    F : ndarray ``(N, m)`` or ``(1, m)``
+        Wrenches [N, N m] (one row: shared by every pose).
+    bnd : ndarray ``(2, B, n)``
+        ``t_min`` and ``t_max`` rows [N], ``B = 1`` (shared) or ``N``.
+    p0, p1 : int
+        The poses to solve.
+    T : ndarray ``(N, n)``
+        Written: verified tensions [N] (NaN elsewhere).
+    D : ndarray ``(N, m)``
+        Written: the multipliers of ``S t = w`` (at the problem's scale).
+    info : ndarray ``(6, N)``
+        Written: :data:`INFO_FIELDS` (status code, objective [N^2], residual [N], bound
+        violation [N], iterations, flag).
+    mt : ndarray
+        The kernel's tag of ``m`` (``m`` dimensions).
+    """
+    m = mt.ndim
+    # integers as run-time values: a literal argument (``0``, a global) would make numba
+    # compile the kernel again for ``Literal[int]`` argument types
+    zero = p0 - p0
+    max_iter = zero + DEFAULT_MAX_ITER
+    for c0 in range(p0, p1, _CHUNK):
+        (kv, k, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, ref, d0, idx, its, st,
+         Tk) = _prepare(rob, X, F, bnd, c0, min(c0 + _CHUNK, p1), m)
+        _solve_range(zero, kv, S, fu, lo, hi, wt, ref, d0, QP_TOL, max_iter, Tk, st, ob, lam,
+                     its, ce, fk, mt)
+        _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 2, zero + 1, T,
+              D, info)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def drive_lp(rob, X, F, bnd, p0, p1, T, D, info):  # pragma: no cover - compiled
+    """Solve poses ``p0 <= p < p1`` of a robot's ``lp`` (minimum 1-norm).
+
+    As :func:`drive_qp` with :func:`.linear._linear_range` (compiled once for every ``m``:
+    ``m`` is ``F``'s width); ``iterations`` are the simplex pivots, the objective in [N].
+    """
+    m = F.shape[1]
+    max_piv = int(rob[3])
+    zero = p0 - p0  # run-time integers (see drive_qp)
+    for c0 in range(p0, p1, _CHUNK):
+        (kv, k, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, _, _, idx, its, st,
+         Tk) = _prepare(rob, X, F, bnd, c0, min(c0 + _CHUNK, p1), m)
+        _linear_range(S, fu, lo, hi, wt, LP_TOL, max_piv, zero, kv, Tk, st, ob, lam, its, ce, fk)
+        _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 1, zero, T, D,
+              info)
+
+
+def pack_robot(code: int, anchors: np.ndarray, attachments: np.ndarray, tiny: float,
+               verify_tol: float, max_pivots: int) -> np.ndarray:
+    """Return a robot's constant driver input: one float64 array (one argument to dispatch).
 
     Parameters
     ----------
     code : int
-        :data:`MOTION_CODES` of the robot.
-    A, B : ndarray ``(n, d)``
-        Anchors and attachments [m].
-    X : ndarray ``(1, dof)``
-        The pose.
-    f : ndarray ``(1, m)``
-        The wrench [N, N m].
-    bnd : ndarray ``(2, n)``
-        ``t_min`` and ``t_max`` rows [N].
-    opts : ndarray ``(2,)``
-        The zero-length tolerance [m] and the verification tolerance.
-    mt : ndarray
-        The kernel's tag of ``m`` (``m`` dimensions).
-    out : ndarray ``(n + m + 7,)``
-        Written: tensions [N], dual, then :data:`OUT_FIELDS` (passed in: a returned array
-        would cost numba ~1 us to box).
+        :data:`MOTION_CODES` of the robot's motion pattern.
+    anchors, attachments : ndarray ``(n, d)``
+        Frame anchors and platform attachment points [m].
+    tiny : float
+        Cable length [m] at or below which a pose is on an attachment (invalid).
+    verify_tol : float
+        Relative tolerance of the output check.
+    max_pivots : int
+        The LP kernel's pivot cap for the robot's ``(m, n)``.
+
+    Returns
+    -------
+    ndarray
+        ``[code, tiny, verify_tol, max_pivots, anchors.ravel(), attachments.ravel()]``.
     """
-    m = mt.ndim
-    n = A.shape[0]
-    S, lo, hi, fu, s, ok = _front(code, A, B, X, f, bnd, opts[0], m)
-    if not ok:
-        out[n + m + 6] = FLAG_INVALID
-        return
-    T, status, obj, lam, its, cert, fk = _outputs(m, n)
-    _solve_range(0, 1, S, fu, lo, hi, np.ones((1, n)), np.zeros((1, n)), np.empty((0, m)),
-                 QP_TOL, DEFAULT_MAX_ITER, T, status, obj, lam, its, cert, fk, mt)
-    _back(out, S, f, bnd, T, status[0], obj[0], lam, its[0], s, 2, 1, opts[1], m, n)
+    head = np.array([code, tiny, verify_tol, max_pivots], dtype=np.float64)
+    return np.concatenate([head, np.asarray(anchors, dtype=np.float64).ravel(),
+                           np.asarray(attachments, dtype=np.float64).ravel()])
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def pose_lp(code, A, B, X, f, bnd, opts, m, out):  # pragma: no cover - compiled
-    """Solve one pose's ``lp`` (minimum 1-norm) from its geometry to its check.
+def run_driver(method: str, rob: np.ndarray, X: np.ndarray, F: np.ndarray, bnd: np.ndarray,
+               m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Run a driver on every pose of a batch, in blocks on every core (large batches).
 
-    The parameters are those of :func:`pose_qp`, with ``m`` the wrench dimension (the LP
-    kernel is compiled once for every ``m``); the output has no ``iterations`` (0).
+    Parameters
+    ----------
+    method : {"qp", "lp"}
+        The driver.
+    rob : ndarray
+        From :func:`pack_robot`.
+    X, F, bnd : ndarray
+        C-contiguous, writeable float64 poses ``(N, dof)``, wrenches ``(N, m)`` or ``(1, m)``
+        and bounds ``(2, B, n)`` (see :func:`drive_qp`).
+    m : int
+        The wrench dimension.
+
+    Returns
+    -------
+    T, D, info : ndarray
+        Tensions ``(N, n)`` [N], multipliers ``(N, m)`` and :data:`INFO_FIELDS` ``(6, N)``.
     """
-    n = A.shape[0]
-    S, lo, hi, fu, s, ok = _front(code, A, B, X, f, bnd, opts[0], m)
-    if not ok:
-        out[n + m + 6] = FLAG_INVALID
-        return
-    T, status, obj, lam, its, cert, fk = _outputs(m, n)
-    _linear_range(S, fu, lo, hi, np.ones((1, n)), LP_TOL, 50 * (m + n) + 100, 0, 1, T, status,
-                  obj, lam, its, cert, fk)
-    _back(out, S, f, bnd, T, status[0], obj[0], lam, its[0], s, 1, 0, opts[1], m, n)
+    N, n = X.shape[0], bnd.shape[2]
+    T = np.empty((N, n))
+    D = np.empty((N, m))
+    info = np.empty((6, N))
+    if method == "qp":
+        run_blocks(drive_qp, (rob, X, F, bnd), (T, D, info, _M_TAGS[m]), N)
+    else:
+        run_blocks(drive_lp, (rob, X, F, bnd), (T, D, info), N)
+    return T, D, info
 
 
 def warm(m: int | None = None) -> None:
-    """Compile (or load from the cache) the single-pose drivers for ``m`` (all if None).
+    """Compile (or load from the cache) the drivers for ``m`` (2, 3, 6; all if None).
 
     Parameters
     ----------
     m : int, optional
-        Wrench dimension 1..6 of the robots to serve (2T: 2, 3T and 1R2T: 3, 3R3T: 6).
+        Wrench dimension of the robots to serve (2T: 2, 3T and 1R2T: 3, 3R3T: 6).
     """
     cases = {2: (0, 2, 2), 3: (1, 3, 3), 6: (3, 3, 6)}
     for k in ((2, 3, 6) if m is None else (m,)):
@@ -282,13 +495,13 @@ def warm(m: int | None = None) -> None:
         A = np.zeros((n, d))
         A[:, 0] = np.cos(np.arange(n))
         A[:, 1] = np.sin(np.arange(n))
+        rob = pack_robot(code, A, np.zeros((n, d)), 1e-12, 1e-9, 50 * (k + n) + 100)
         X = np.zeros((1, dof))
-        f = np.zeros((1, k))
-        bnd = np.array([np.zeros(n), np.ones(n)])
-        opts = np.array([1e-12, 1e-9])
-        out = np.empty(n + k + 7)
-        pose_qp(code, A, np.zeros((n, d)), X, f, bnd, opts, _M_TAGS[k], out)
-        pose_lp(code, A, np.zeros((n, d)), X, f, bnd, opts, k, out)
+        F = np.zeros((1, k))
+        bnd = np.zeros((2, 1, n))
+        bnd[1] = 1.0
+        run_driver("qp", rob, X, F, bnd, k)
+        run_driver("lp", rob, X, F, bnd, k)
         S = np.zeros((1, k, n))
-        verify_range(S, f, bnd[:1], bnd[1:], np.zeros((1, n)), 1e-9, np.empty(1), np.empty(1),
+        verify_range(S, F, bnd[0], bnd[1], np.zeros((1, n)), 1e-9, np.empty(1), np.empty(1),
                      np.empty(1, dtype=np.bool_))
