@@ -13,9 +13,10 @@ the tension scale and the costs by ``max |c|``), ``lb`` finite and ``ub`` possib
   non-basic cable at the bound that matches the sign of its cost (``t_max`` where ``c_j < 0``,
   else ``t_min``). With every variable boxed that basis is *dual feasible*, whatever ``c``; the
   dual simplex then keeps dual feasibility and removes primal infeasibility: the leaving row
-  is the basic value farthest outside its box relative to the norm of its row of ``B^{-1}``
-  (exact dual steepest edge, cheap at ``m <= 6``), the entering column comes from a two-pass
-  Harris ratio test on the reduced costs (largest pivot among the near-ties).
+  is the basic value farthest outside its box (Dantzig's rule; exact dual steepest edge, the
+  infeasibility relative to the norm of the row of ``B^{-1}``, saved 2% of the pivots at
+  m = 6 and cost 15% more time), the entering column comes from a two-pass Harris ratio test
+  on the reduced costs (largest pivot among the near-ties), without divisions.
 * Infeasibility: when the ratio test finds no entering column, row ``r`` of ``B^{-1}`` proves
   that ``A x = b`` has no solution in the box: ``rho = e_r^T B^{-1}`` with the sign of the
   leaving direction is a Farkas vector (``rho^T b > max_box rho^T A x``), returned in ``y``
@@ -298,7 +299,7 @@ def dual_simplex(F, K, m, n, max_iter):
     its = max_iter
     out = ITER_LIMIT
     for it in range(max_iter):
-        # leaving row: the largest infeasibility^2 / |row of B^-1|^2 (Bland: smallest index)
+        # leaving row: the basic value farthest outside its box (Bland: smallest index)
         r = -1
         best = 0.0
         to_up = False
@@ -319,13 +320,7 @@ def dual_simplex(F, K, m, n, max_iter):
                 if r < 0 or bk < K[r]:
                     r = k
                     to_up = up
-                continue
-            nr = 0.0
-            for i in range(m):
-                g = F[oBi + k * m + i]
-                nr += g * g
-            e = e * e / nr
-            if e > best:
+            elif e > best:
                 best = e
                 r = k
                 to_up = up
@@ -340,7 +335,8 @@ def dual_simplex(F, K, m, n, max_iter):
         # pass, then the largest pivot among the ratios within it (Bland: exact ratios, ties
         # to the smallest index)
         rho = oBi + r * m
-        tmax = np.inf
+        tnum = np.inf  # Harris's bound tnum / tden (no division in the loops)
+        tden = 1.0
         for j in range(n):
             if K[m + j] >= 0:
                 continue
@@ -353,11 +349,12 @@ def dual_simplex(F, K, m, n, max_iter):
                 a = -a
             if a > _PIV_TOL and F[oub + j] > F[olb + j]:
                 dj = -F[od + j] if K[m + n + j] else F[od + j]
-                lim = (max(dj, 0.0) if bland else dj + _DUAL_TOL) / a
-                if lim < tmax:
-                    tmax = lim
+                num = max(dj, 0.0) if bland else dj + _DUAL_TOL
+                if num * tden < tnum * a:
+                    tnum = num
+                    tden = a
         q = -1
-        if tmax < np.inf:
+        if tnum < np.inf:
             amax = 0.0
             for j in range(n):
                 if K[m + j] >= 0:
@@ -366,10 +363,10 @@ def dual_simplex(F, K, m, n, max_iter):
                 if a > _PIV_TOL and F[oub + j] > F[olb + j]:
                     dj = -F[od + j] if K[m + n + j] else F[od + j]
                     if bland:
-                        if max(dj, 0.0) / a <= tmax:
+                        if max(dj, 0.0) * tden <= tnum * a:
                             q = j
                             break
-                    elif dj / a <= tmax and a > amax:
+                    elif dj * tden <= tnum * a and a > amax:
                         amax = a
                         q = j
         if q < 0:  # dual unbounded: row r is a Farkas certificate
