@@ -171,6 +171,24 @@ def test_nearly_dependent_rows():
     assert (r <= 1e-10 * scale).all()
 
 
+@pytest.mark.parametrize(("m", "n"), [(2, 3), (3, 5), (4, 6), (6, 8)])
+def test_degenerate_integer_data(m, n):
+    """Small-integer ``S``, bounds and tensions (some ``t_max = inf``, some ``t_min = t_max``):
+    ties everywhere, which take the kernel through its rarer vertex changes (a cable at a bound
+    pinning ``tau``, the pinned cable released, ``tau`` leaving the basis at a bound)."""
+    rng = np.random.default_rng(SEED + 17 * m + n)
+    N = 150
+    S = rng.integers(-2, 3, size=(N, m, n)).astype(float)
+    lo = rng.integers(0, 3, size=(N, n)).astype(float)
+    hi = lo + rng.integers(0, 4, size=(N, n)).astype(float)
+    hi[rng.uniform(size=(N, n)) < 0.15] = np.inf
+    t = lo + rng.integers(0, 4, size=(N, n)) * np.where(np.isinf(hi), 1.0, (hi - lo) / 3)
+    w = np.einsum("pkj,pj->pk", S, t)
+    w[::5] += rng.integers(-2, 3, size=w[::5].shape)
+    opt, inf = check_answer(S, w, lo, hi, solve_linf(S, w, lo, hi))
+    assert opt.sum() >= N // 2 and inf.sum() >= 1
+
+
 def test_zero_wrench_and_zero_matrix():
     """``w = 0``: the optimum is reached at ``t_min`` if ``S t_min = 0``; a zero ``S`` with
     ``w = 0`` is feasible at any tensions (optimum ``max t_min``), with ``w != 0`` infeasible."""

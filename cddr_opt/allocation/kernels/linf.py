@@ -111,12 +111,11 @@ _TFREE = 1
 _TLO = 2
 _THI = 3
 _TPIN = 4
-# entering variables: t_q (from LO/HI), s_q (untie a TIED cable), tau, t_d and s_d of the PIN
+# entering variables: t_q (from LO/HI), s_q (untie a TIED cable), tau, t_d of the PIN cable
 _ET = 0
 _ES = 1
 _ETAU = 2
 _EPT = 3
-_EPS = 4
 #: Slot kind of the free ``tau`` column in ``M`` (cables are ``j >= 0``, artificials
 #: ``-2 - k``).
 _KTAU = -1
@@ -299,17 +298,14 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
                 if v > _DUAL_TOL and ((bland and ix < bidx) or (not bland and v > best)):
                     best, bidx = v, ix
                     q, etype, dirn = j, e, dj
-            if pin >= 0:  # the pinned cable: t_d leaves its bound or s_d its zero
+            if pin >= 0:  # the pinned cable leaves its bound, tau with it
+                # (s_d never enters: with tau pinned y = 0, so its reduced cost is 1 > 0)
                 dd = -g[pin] - u_pin
                 v = dd if pin_up else -dd
                 if (ub[pin] > lb[pin] and v > _DUAL_TOL
                         and ((bland and pin < bidx) or (not bland and v > best))):
                     best, bidx = v, pin
                     q, etype, dirn = pin, _EPT, (-1.0 if pin_up else 1.0)
-                v = u_pin
-                if v > _DUAL_TOL and ((bland and n + pin < bidx) or (not bland and v > best)):
-                    best, bidx = v, n + pin
-                    q, etype, dirn = pin, _EPS, 1.0
             if tstate == _TLO or tstate == _THI:
                 dtau_rc = 1.0 - sum_t
                 v = -dtau_rc if tstate == _TLO else dtau_rc
@@ -387,7 +383,7 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
                 dxs[r] = -dirn * s
             if tstate == _TFREE:
                 dtau = dxs[r_tau]
-            elif etype == _ETAU or etype == _EPT or etype == _EPS:
+            elif etype == _ETAU or etype == _EPT:
                 dtau = dirn
             else:
                 dtau = 0.0
@@ -496,7 +492,6 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
             tau += theta * dtau
             # ---------------------------------------------------------------- new states
             was_free = tstate == _TFREE
-            pin_was_up = pin_up
             leave = -1  # slot of M that changes
             newcol = -3  # its new column: a cable, or _KTAU
             own = False  # the entering cable's own pair pivots (no slot changes)
@@ -574,18 +569,16 @@ def _linf_range(S, w, lo, hi, tol, max_iter, p0, p1, T_out, status, obj, dual, i
                             st[q] = _TIED
                             for k in range(m):
                                 aT[k] += At[q, k]
-                        elif etype == _EPS:
-                            st[q] = _HI if pin_was_up else _LO
                         if not tau_out and newpin < 0:
                             newcol = _KTAU
-                if etype == _EPT or etype == _EPS:
+                if etype == _EPT:
                     pin = -1
                 if tau_out:
                     tstate = _THI if up else _TLO
                 elif newpin >= 0:
                     tstate = _TPIN
                     pin = newpin
-                elif etype == _ETAU or etype == _EPT or etype == _EPS:
+                elif etype == _ETAU or etype == _EPT:
                     tstate = _TFREE
                 # ------------------------------------------------------------ update M^-1
                 ok = True
