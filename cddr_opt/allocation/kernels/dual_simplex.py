@@ -427,8 +427,8 @@ def dual_simplex(F, K, m, n, max_iter):
                 F[ox + j] = F[oub + j] if K[m + n + j] else F[olb + j]
         _duals(F, K, m, n, oc, oy, oBi)
         for attempt in range(5):
-            # one pass over the columns: residual b - A x (in the column scratch) and its scale,
-            # bound violation of the basic values, reduced costs and the duality gap (as
+            # residual b - A x (in the column scratch) and its scale, then one pass over the
+            # columns: bound violation of the basic values, reduced costs and the duality gap (as
             # simplex._gap: q(y) = b^T y + sum_j min(d_j lb_j, d_j ub_j))
             gap = 0.0
             scale = 0.0
@@ -436,13 +436,19 @@ def dual_simplex(F, K, m, n, max_iter):
             dinf = 0.0
             viol = 0.0
             dbad = False  # a basic cable's reduced cost above rounding: y is not B^-T c_B
-            for k in range(m):
+            res = 0.0
+            for k in range(m):  # row by row (sums in registers)
                 v = F[ob + k]
-                F[ocol + k] = v
                 rscale += abs(v)
-                v *= F[oy + k]
-                gap -= v
-                scale += abs(v)
+                v2 = v * F[oy + k]
+                gap -= v2
+                scale += abs(v2)
+                for j in range(n):
+                    v2 = F[k * n + j] * F[ox + j]
+                    v -= v2
+                    rscale += abs(v2)
+                F[ocol + k] = v
+                res += abs(v)
             for j in range(n):
                 cj = F[oc + j]
                 xj = F[ox + j]
@@ -451,11 +457,7 @@ def dual_simplex(F, K, m, n, max_iter):
                 dj = cj
                 dscale = abs(cj)
                 for k in range(m):
-                    a = F[k * n + j]
-                    v = a * xj
-                    F[ocol + k] -= v
-                    rscale += abs(v)
-                    v = a * F[oy + k]
+                    v = F[k * n + j] * F[oy + k]
                     dj -= v
                     dscale += abs(v)
                 if K[m + j] >= 0:
@@ -474,9 +476,6 @@ def dual_simplex(F, K, m, n, max_iter):
                     bound = uj
                 gap -= dj * bound
                 scale += abs(dj * bound)
-            res = 0.0
-            for k in range(m):
-                res += abs(F[ocol + k])
             if (res <= _FAST_RES * rscale and not dbad) or attempt == 4:
                 break
             if attempt == 1:  # the updated inverse is not accurate enough: a fresh one
