@@ -18,8 +18,11 @@ direction (:mod:`.feasibility`) instead of a negative margin. The answer is cert
 ``min_i min(t_i - t_min_i, t_max_i - t_i)`` of the verified tensions. The margin is unique,
 the tensions need not be: the kernel returns a vertex.
 
-Costs: the engine of :mod:`.linear`; this driver compiles separately (about 8 s of CPU time
-on the shared development machine), on the first call, and is cached on disk.
+Costs: the engine of :mod:`.linear`. This driver compiles on its first call and is cached on
+disk; a cold first call (fresh process, empty ``NUMBA_CACHE_DIR``) compiles it with the generic
+engine and the feasibility kernel's phase 1 behind the Farkas certificate: about 55 s of CPU
+time on the shared 2-core development machine at load average 3.7 (the min-max kernel, which
+shared this driver before, now has its own, :mod:`.linf`).
 """
 
 from __future__ import annotations
