@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -257,6 +258,38 @@ _SCALARS = (float, int)
 _LOCAL = threading.local()
 #: Whether a status code means verified tensions (``Status.feasible``), by code.
 _FEASIBLE = tuple(s.feasible for s in STATUSES)
+#: A single pose's ``extras["iterations"]`` by count: one read-only ``(1,)`` array each.
+_ITERATIONS: dict[int, np.ndarray] = {}
+
+
+def _set2(a: np.ndarray, v: Sequence[float]) -> None:
+    a[0], a[1] = v
+
+
+def _set3(a: np.ndarray, v: Sequence[float]) -> None:
+    a[0], a[1], a[2] = v
+
+
+def _set6(a: np.ndarray, v: Sequence[float]) -> None:
+    a[0], a[1], a[2], a[3], a[4], a[5] = v
+
+
+def _set_any(a: np.ndarray, v: Sequence[float]) -> None:
+    a[:] = v
+
+
+def _setter(k: int) -> Callable[[np.ndarray, Sequence[float]], None]:
+    """Return how to write ``k`` numbers into a 1-D array (ValueError/TypeError on bad input).
+
+    Item by item for the motion patterns' widths: ~0.1 us against ~0.4 us for NumPy's
+    sequence conversion of a slice assignment, a tenth of a single pose's call.
+    """
+    return {2: _set2, 3: _set3, 6: _set6}.get(k, _set_any)
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
 
 
 def _robot_entry(robot: CableRobot) -> tuple | None:
@@ -323,11 +356,12 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
     key = 8 * dof + m
     buf = bufs.get(key)
     if buf is None:
-        buf = bufs[key] = (np.empty((1, dof)), np.empty((1, m)), np.empty((6, 1)))
-    X, F, info = buf  # this thread's inputs (the driver releases the GIL)
+        X, F = np.empty((1, dof)), np.empty((1, m))
+        buf = bufs[key] = (X, F, np.empty((6, 1)), X[0], F[0], _setter(dof), _setter(m))
+    X, F, info, x1, f1, set_q, set_w = buf  # this thread's inputs (the driver releases the GIL)
     try:
-        X[0] = q
-        F[0] = w
+        set_q(x1, q)
+        set_w(f1, w)
     except (TypeError, ValueError):
         return None
     if t_min is not None or t_max is not None:
@@ -345,10 +379,14 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
     st, obj, res, viol, its, flag = info.ravel().tolist()
     if flag != 0.0:
         return None
-    extras: dict = {"dual": D}
     if method == "qp":
-        extras["iterations"] = np.array([int(its)], dtype=np.int64)
-    extras["retried"] = 0
+        it = int(its)
+        it_arr = _ITERATIONS.get(it)
+        if it_arr is None:
+            it_arr = _ITERATIONS[it] = _readonly(np.array([it], dtype=np.int64))
+        extras: dict = {"dual": D, "iterations": it_arr, "retried": 0}
+    else:
+        extras = {"dual": D, "retried": 0}
     code = int(st)
     return Allocation.one_pose(T[0], _FEASIBLE[code], STATUSES[code], obj, res, viol, method,
                                "batch", elapsed, extras)
@@ -360,15 +398,15 @@ def _bound_rows(default: np.ndarray, t_min: ArrayLike | None, t_max: ArrayLike |
     lo: ArrayLike = default[0, 0] if t_min is None else t_min
     hi: ArrayLike = default[1, 0] if t_max is None else t_max
     if type(lo) in _SCALARS and type(hi) in _SCALARS:
-        key = (float(lo), float(hi), n)  # type: ignore[arg-type]
-        rows = _BOUND_ROWS.get(key)
+        key = (lo, hi, n)  # 1 and 1.0 are one key (equal, same hash)
+        rows = _BOUND_ROWS.get(key)  # type: ignore[arg-type]
         if rows is None:
             if len(_BOUND_ROWS) >= 256:
                 _BOUND_ROWS.clear()
             rows = np.empty((2, 1, n))
-            rows[0] = key[0]
-            rows[1] = key[1]
-            _BOUND_ROWS[key] = rows
+            rows[0] = float(lo)  # type: ignore[arg-type]
+            rows[1] = float(hi)  # type: ignore[arg-type]
+            _BOUND_ROWS[key] = rows  # type: ignore[index]
         return rows
     if np.ndim(lo) > 1 or np.ndim(hi) > 1:
         return None
