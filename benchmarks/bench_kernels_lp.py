@@ -13,7 +13,9 @@ Workloads (issue 12):
   uniform random +-600 N / +-200 N m, bounds 100..5000 N.
 
 Per workload and kernel, in one run: the kernel's rate on all poses (best of ``--repeats``,
-every core), a direct ``daqp.solve`` loop on the first ``--daqp-poses`` poses of the same
+every core), for ``lp`` also its CPU time a pose on one thread (``time.process_time``, best of
+``--repeats``: the measure the shared machine's load disturbs least), a direct
+``daqp.solve`` loop on the first ``--daqp-poses`` poses of the same
 problem (DAQP solves LPs: ``H = None``; the min-max LP has the extra variable ``tau`` and the
 rows ``t_i - tau <= 0``), their ratio and status agreement, and the largest relative
 difference of the optimal values from HiGHS (``scipy.optimize.linprog``) on the first
@@ -38,8 +40,10 @@ from scipy.optimize import linprog
 from scipy.spatial.transform import Rotation
 
 from cddr_opt import CableRobot
-from cddr_opt.allocation.kernels.linear import solve_linear, warm
+from cddr_opt.allocation.kernels.feasibility import max_pivots
+from cddr_opt.allocation.kernels.linear import _linear_range, solve_linear, warm
 from cddr_opt.allocation.kernels.linf import solve_linf
+from cddr_opt.allocation.kernels.simplex import as_batch
 from cddr_opt.allocation.status import OPTIMAL
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
@@ -156,6 +160,24 @@ def best_of(fn, repeats: int):
     return best, out
 
 
+def lp_cpu_per_pose(S, W, lo_v, hi_v, repeats: int) -> float:
+    """CPU time a pose [us] of the ``lp`` kernel's driver on the calling thread (best of runs).
+
+    ``time.process_time`` around one single-threaded call over every pose: the number the
+    shared machine's load disturbs least (a rate on ``k`` idle cores is about ``k`` over it).
+    """
+    S_a, W_a, lo_a, hi_a, c_a = as_batch(S, W, lo_v, hi_v)
+    N, m, n = S_a.shape
+    outs = (np.empty((N, n)), np.empty(N, dtype=np.int8), np.empty(N), np.empty((N, m)),
+            np.empty(N, dtype=np.int64), np.empty(N), np.empty((N, m)))
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.process_time()
+        _linear_range(S_a, W_a, lo_a, hi_a, c_a, 1e-10, max_pivots(m, n), 0, N, *outs)
+        best = min(best, time.process_time() - t0)
+    return best / N * 1e6
+
+
 def main(argv: list[str] | None = None) -> None:
     """Run the benchmark and write ``benchmarks/results/kernels_lp.json``."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -210,6 +232,9 @@ def main(argv: list[str] | None = None) -> None:
                 "highs_poses": n_highs, "status_equal_highs": highs_agree,
                 "max_rel_diff_highs": highs_diff,
             }
+            if kind == "lp":
+                row["kernel_cpu_us_per_pose_1thread"] = lp_cpu_per_pose(S, W, lo_v, hi_v,
+                                                                        args.repeats)
             if name == "m2_square":
                 ref_fn = batch.min_norm1 if kind == "lp" else batch.min_inf
                 t_b, rb = best_of(lambda ref_fn=ref_fn, S=S, W=W, lo=lo, hi=hi:

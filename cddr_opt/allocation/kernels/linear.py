@@ -5,42 +5,55 @@ paper's energy proxy, section 5; for ``t_max = inf`` it equals the cable-pair me
 the planar robots). Any wrench dimension ``m = 1..6`` and up to
 :data:`~.simplex.MAX_CABLES` cables, any rank of ``S``.
 
-Each pose is solved by the two-phase bounded simplex of :mod:`.simplex` on ``m`` rows and
-``n`` columns, at unit scale, and its answer is *certified* before
-it is called ``OPTIMAL``: the tensions are recomputed from the final basis, checked on the
-original data (bounds; ``|S t - w|_1 <= tol (|w|_1 + sum_i |s_i|_1 |t_i|)``), and the relative
-duality gap of ``(t, lambda)`` must be at most ``tol`` with ``lambda`` dual feasible (reduced
-costs ``c_i - s_i . lambda`` ``>= 0`` at ``t_min``, ``<= 0`` at ``t_max``, ``0`` between, none
-negative on a cable with ``t_max = inf``). Infeasible poses carry a verified Farkas direction
-(:mod:`.feasibility`), unbounded ones (a negative cost on a cable with ``t_max = inf`` and a
-direction of the null space of ``S`` to exploit it) are reported ``UNBOUNDED``. LP optima need
-not be unique: the kernel returns a vertex (a basic solution: at most ``m`` cables strictly
-between their bounds).
+Each pose is solved by the one-phase bounded dual simplex of :mod:`.dual_simplex` on ``m``
+rows and ``n`` columns (explicit ``m x m`` basis inverse; no phase 1: with every cable boxed
+the artificial start is dual feasible), at unit scale, and its answer is *certified* before it
+is called ``OPTIMAL``: the tensions are read from the final basis (refined until their residual
+is at rounding level), checked on the original data (bounds; ``|S t - w|_1 <= tol (|w|_1 +
+sum_i |s_i|_1 |t_i|)``), and the relative duality gap of ``(t, lambda)`` with ``lambda =
+B^{-T} c_B`` must be at most ``tol`` with ``lambda`` dual feasible (reduced costs ``c_i - s_i
+. lambda`` ``>= 0`` at ``t_min``, ``<= 0`` at ``t_max``, ``0`` between, none negative on a
+cable with ``t_max = inf``). Infeasible poses carry a Farkas direction (the row of ``B^{-1}``
+at which the dual ratio test finds no entering cable), verified on the original data by
+:func:`~.simplex.farkas_margin`. With ``t_max = inf`` and negative costs the dual phase runs
+on costs shifted to zero and a primal simplex with the true costs finishes from its basis,
+detecting unbounded LPs (a negative cost on a cable with ``t_max = inf`` and a direction of
+the null space of ``S`` to exploit it: ``UNBOUNDED``) exactly. LP optima need not be unique:
+the kernel returns a vertex (a basic solution: at most ``m`` cables strictly between their
+bounds).
 
-Costs, measured on the shared 2-core development machine (numba 0.68; load average 6-8
-while measuring, so CPU times are inflated by the other processes on the same cores):
+Costs, measured on the shared 2-core development machine (numba 0.68, load average 3-5 from
+the other engineers; CPU time of one thread, best of 3, ``time.process_time``):
 
-* compilation: the LP kernels do not specialise on ``m`` or ``n`` (run-time sizes), so one
-  compilation serves every wrench dimension. A fresh process compiles :func:`solve_linear`
-  (with the shared simplex engine) in about 15 s of CPU time under that load, the min-max and
-  margin driver (:mod:`.linf`) in about 8 s more, the feasibility kernel in about 2 s more;
-  everything is cached on disk (``cache=True``) and ``python -m cddr_opt.allocation.kernels``
-  (:func:`cddr_opt.allocation.kernels.warm`) warms it. Per-pose code is written out in the
-  block drivers and the small helpers are inlined because each call that passes the scratch
-  arrays costs reference counting (~0.3 us a pose); the simplex phase loop stays one compiled
-  function called twice (inlining it too saved ~6% of the run time for twice the compilation).
-* cached load in a later process: about 20 ms CPU (50 ms wall under the load) per kernel,
-  after numba's own start-up.
+* per pose, on the workloads of ``benchmarks/bench_kernels_lp.py`` (2e5 poses each; the
+  same run, the previous two-phase tableau engine in brackets): m = 2, n = 4 (square, bounds
+  0.1..10 N) 0.36 us (0.70 us); m = 3, n = 8 (spidar, 1..10 N) 1.00 us (1.33 us); m = 6,
+  n = 8 (cogiro, 100..5000 N) 1.84 us (2.51 us). Pivots a pose 2.0 / 3.75 / 6.2 (2.0 / 4.0
+  / 6.9): all of them in the dual phase. The rate on ``k`` threads is about ``k`` over these.
+  Measured and rejected on the same workloads: exact dual steepest edge (2% fewer pivots at
+  m = 6, 15% more time), bound flipping in the ratio test (pivots 3.75 -> 2.87 at m = 3 but
+  20% more time), the final checks in a separate function (no compile saving).
+* compilation: one compilation serves every ``m`` and ``n`` (run-time sizes). The first call
+  of :func:`solve_linear` in a fresh cache costs about 12 s CPU under that load (18 s with the
+  previous engine; the rest of the LP kernels, :mod:`.linf` and :mod:`.feasibility`, compile
+  separately); everything is cached on disk (``cache=True``) and ``python -m
+  cddr_opt.allocation.kernels`` (:func:`cddr_opt.allocation.kernels.warm`) warms it. The
+  driver passes the engine two flat scratch arrays; the engine is inlined into the driver
+  (``inline="always"``: 8% less time a pose at m = 2, no change in compile time).
+* a later process's first call (cache load, numba's start-up, the input check): about 0.24 s
+  CPU, as before.
 * one call for one pose: ~26 us (best of repeats, load ~4), almost all of it Python-side
   shape handling, the compiled input check and numba's dispatch of 16 arguments (the solve
-  itself is ~1 us).
-* throughput: ``benchmarks/bench_kernels_lp.py`` (results in
-  ``benchmarks/results/kernels_lp.json``, with the load average of the run).
+  itself is under 2 us).
+* throughput on every core: ``benchmarks/bench_kernels_lp.py`` (results in
+  ``benchmarks/results/kernels_lp.json``, with the load average of the run, and the CPU time
+  a pose on one thread).
 
 Caveat for maintainers: numba's cache does not track calls across modules, so after editing
-:mod:`.simplex` delete the cached LP kernels (the ``simplex``, ``linear``, ``linf``,
-``margin`` and ``feasibility`` entries of numba's cache directory, ``NUMBA_CACHE_DIR``) before
-testing, or the callers keep running the old engine.
+:mod:`.dual_simplex` or :mod:`.simplex` delete the cached LP kernels (the ``dual_simplex``,
+``simplex``, ``linear``, ``linf``, ``margin``, ``feasibility`` and ``pose`` entries of numba's
+cache directory, ``NUMBA_CACHE_DIR``) before testing, or the callers keep running the old
+engine.
 """
 
 from __future__ import annotations
