@@ -30,9 +30,9 @@ costs about 0.07 us an argument.
 Compilation: :func:`drive_qp` is specialised per ``m`` (as :func:`.norm2._solve_range`),
 :func:`drive_lp` and :func:`verify_range` once for every ``m``. A driver links the kernel it
 calls, and numba optimises and generates machine code for the linked kernel again inside the
-driver (that, not a second set of argument types, is the drivers' compile cost: on a quiet
-machine with the kernels cached, ``drive_qp`` at one ``m`` costs about as much CPU time as
-the kernel's own first compile). Measured in a fresh cache on the shared 2-core machine (load
+driver (that, not a second set of argument types, is the drivers' compile cost: with the
+kernels cached, ``drive_qp`` at one ``m`` still costs about as much CPU time as the kernel's
+own first compile). Measured in a fresh cache on the shared 2-core machine (load
 average about 3, CPU time): the first ``allocate(robot, q, w, "qp")`` at ``m = 2`` costs
 about 22 s (the kernel's own compile, about 12 s, plus the driver's), the first ``"lp"``
 about 17 s more (the LP kernel about 13 s); batches then compile nothing more (they run
@@ -48,14 +48,24 @@ keep running the old code (``tests/test_latency_path.py`` then finds the driver 
 general path apart).
 
 Cost (``benchmarks/bench_latency.py`` and ``benchmarks/bench_allocate.py``, results in
-``benchmarks/results/latency.json`` and ``allocate.json``): in CPU time on one thread,
-``drive_qp`` costs about 0.15 us a pose more than the kernel's own range routine at ``m = 2``
-(geometry 0.05 us, the check, scaling and verification the rest), so ``allocate(robot, Q, W,
-"qp")`` on 1M poses of the paper's square costs about 0.6 us of CPU time a pose (0.4 us of
-it the kernel). A single pose costs about 3 us of compiled call (numba's dispatch of ten
-arguments and the kernel's scratch about 2 us of it, the solve well under 1 us) plus the
-Python side of :func:`~cddr_opt.allocate` (the inputs written into this thread's buffers, the
-:class:`~cddr_opt.allocation.result.Allocation`).
+``benchmarks/results/latency.json`` and ``allocate.json``), measured on the shared 2-core
+machine at load average 4-5 (CPU time, which the load inflates less than wall time):
+
+* a batch: ``allocate(robot, Q, W, "qp")`` on 1M poses of the paper's square (bounds 0.1..10
+  N) costs 0.51 us of CPU time a pose (``"lp"`` 0.54-0.57), of which the kernel's range
+  routine is about 0.35 us and geometry, check, scaling and verification about 0.15 us; every
+  step runs on the thread pool, nothing per pose on one thread (before, the NumPy problem
+  build and output check ran serially next to the parallel kernel: 0.55 / 0.64 us a pose in
+  the same run, tensions bit-identical). Spidar (m = 3, n = 8) 1.07 / 1.42 us, CoGiRo
+  (m = 6, n = 8) 1.35 / 2.71 us a pose (qp / lp).
+* one pose: ``allocate(robot, q, w, "qp")`` about 7.9 us at ``m = 2`` and 9.9 us at ``m =
+  6`` (1.6x and 1.7x one bare ``daqp.solve`` on the same pose in the same run; ``"lp"`` 7.7 /
+  9.7 us). Of that, the compiled call is about 3 us: numba's dispatch of the ten arguments
+  ~0.7 us, the kernel's own scratch ~0.4 us and solve ~0.3 us (m = 2), this module's scratch,
+  check and verification ~1.4 us (fixed costs of numba's array handling, ~0.15 us a pose in a
+  batch); the rest is the Python side of :func:`~cddr_opt.allocate` (inputs written into
+  this thread's buffers, two output arrays, the
+  :class:`~cddr_opt.allocation.result.Allocation`).
 """
 
 from __future__ import annotations
