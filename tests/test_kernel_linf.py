@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 from cddr_opt.allocation.kernels.feasibility import max_pivots
@@ -224,6 +226,24 @@ def test_multipliers_are_the_gradient():
         assert res.dual[p] @ dw == pytest.approx((fp[1] - fm[1]) / (2 * h), rel=1e-5, abs=1e-7)
         checked += 1
     assert checked >= 10
+
+
+@settings(max_examples=25, deadline=None)
+@given(m=st.sampled_from([2, 3, 6]), extra=st.integers(0, 6), seed=st.integers(0, 2**31),
+       infinite=st.booleans())
+def test_property_highs_and_cable_order(m, extra, seed, infinite):
+    """Any random batch: the answer equals HiGHS's, and renumbering the cables permutes the
+    problem without changing a status or an optimum (beyond rounding)."""
+    rng = np.random.default_rng(seed)
+    n = m + extra
+    S, w, lo, hi = random_batch(rng, m, n, 6, infinite=infinite)
+    res = solve_linf(S, w, lo, hi)
+    check_answer(S, w, lo, hi, res)
+    perm = rng.permutation(n)
+    alt = solve_linf(S[:, :, perm], w, lo[:, perm], hi[:, perm])
+    np.testing.assert_array_equal(alt.status, res.status)
+    opt = res.status == OPTIMAL
+    np.testing.assert_allclose(alt.objective[opt], res.objective[opt], rtol=1e-11)
 
 
 def test_single_pose_is_the_batch():
