@@ -396,6 +396,31 @@ def test_warm_start():
     np.testing.assert_allclose(shifted.tensions, cold.tensions[1:], atol=1e-11)
 
 
+@pytest.mark.parametrize(("m", "n"), [(1, 3), (2, 4), (3, 8), (6, 8), (6, 12)])
+def test_far_infeasible_decided_at_start_with_exact_margin(m, n):
+    """A wrench far outside the zonotope (finite bounds) is proved infeasible by the start's
+    multipliers, before any Newton step, and the certificate is the Farkas margin of the
+    direction returned, recomputed here from its definition."""
+    rng = np.random.default_rng(40 + m)
+    N = 500
+    S = structure(rng, N, m, n)
+    u = rng.normal(size=(N, m))
+    F = 1e3 * u / np.linalg.norm(u, axis=1, keepdims=True)
+    lo, hi = 0.5, 10.0
+    res = solve_norm2(S, F, lo, hi)
+    assert np.all(res.status == INFEASIBLE)
+    assert np.all(res.iterations == 0)
+    check_certificates(res, S, F, np.full(n, lo), np.full(n, hi))
+    d = res.farkas
+    sig = np.einsum("pij,pi->pj", S, d)
+    tb = np.where(sig > 0, hi, lo)  # the support point of the zonotope in direction d
+    h = (sig * tb).sum(1)
+    scale = 1 + np.abs(F).sum(1) + (np.abs(S).sum(1) * tb).sum(1)
+    margin = ((d * F).sum(1) - h) / (np.abs(d).max(1) * scale)
+    np.testing.assert_allclose(res.certificate, margin, rtol=1e-9)
+    assert np.all(margin > kn.DEFAULT_TOL)
+
+
 def test_shared_and_per_pose_inputs_agree():
     rng = np.random.default_rng(2)
     N, m, n = 50, 3, 6
@@ -484,3 +509,13 @@ def test_property_homogeneous_and_permutation_equivariant(m, seed, c):
         assert scaled.status[0] == OPTIMAL
         assert np.abs(scaled.tensions[0] / c - base.tensions[0]).max() <= tol
         np.testing.assert_allclose(permuted.tensions[0], base.tensions[0, perm], atol=1e-12)
+
+
+def test_dim_of_tags_and_integers():
+    """The dimension rule of the compiled linear algebra (tag arrays and integers alike)."""
+    from cddr_opt.allocation.kernels._linalg import dim
+
+    for m in range(1, kn.MAX_M + 1):
+        assert dim(kn._M_TAGS[m]) == m
+        assert dim(m) == m
+        assert dim(np.int64(m)) == m

@@ -13,13 +13,52 @@ factorised part -- and ``A`` a reference matrix (the all-free Hessian of a kerne
 rank-one change ``H + delta (L e_k)(L e_k)^T`` outside the range of ``H``: for a right-hand side
 in the range of ``H`` the solve stays the exact (minimum-change) solution, and only the
 component along the null direction is regularised. Shared by the kernels of this package.
+
+The dimension argument ``mt`` of every routine is read through :func:`dim`: a tag array with
+``m`` dimensions gives one specialisation per ``m`` (hot code: loops of fixed length,
+unrolled), an integer ``m`` one specialisation that serves every ``m`` (rarely run code, whose
+fixed-length loops would not pay for their compile time).
 """
 
 from __future__ import annotations
 
-from numba import njit
+import numpy as np
+from numba import njit, types
+from numba.extending import overload
 
-__all__ = ["ldl_factor", "ldl_solve"]
+__all__ = ["dim", "ldl_factor", "ldl_solve"]
+
+
+def dim(mt: np.ndarray | int) -> int:
+    """Return the dimension ``m`` a tag array or an integer stands for.
+
+    Parameters
+    ----------
+    mt : ndarray or int
+        A tag array with ``m`` dimensions (``np.zeros((1,) * m)``): in compiled code ``m`` is
+        then a compile-time constant (one specialisation per ``m``, loops of fixed length, for
+        hot code); or the integer ``m`` (one specialisation for every ``m``, for rarely run
+        code whose fixed-length loops would not pay for their compile time).
+
+    Returns
+    -------
+    int
+        ``m``. (Compiled code uses the overload below; this is the same rule in Python.)
+    """
+    if isinstance(mt, np.ndarray):
+        return mt.ndim
+    return int(mt)
+
+
+@overload(dim)
+def _dim_overload(mt):  # pragma: no cover - compiled
+    """Implement :func:`dim` in compiled code: the tag's ``ndim`` as a constant, or the integer."""
+    if isinstance(mt, types.Array):
+        m = mt.ndim
+        return lambda mt: m
+    if isinstance(mt, types.Integer):
+        return lambda mt: mt
+    return None
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -37,13 +76,13 @@ def ldl_factor(H, L, D, A, piv_tol, reg, v, mt):  # pragma: no cover - compiled
     v : (m,) float64 scratch.
     mt : an array with ``m`` dimensions (e.g. ``np.zeros((1,) * m)``): its ``ndim`` is the
         dimension, a compile-time constant (one specialisation per ``m``, loops of fixed
-        length).
+        length); or the integer ``m`` (one specialisation for every ``m``), see :func:`dim`.
 
     Returns
     -------
     int, the number of pivots ``<= piv_tol``.
     """
-    m = mt.ndim
+    m = dim(mt)
     small = 0
     for k in range(m):
         d = H[k, k]
@@ -80,7 +119,7 @@ def ldl_factor(H, L, D, A, piv_tol, reg, v, mt):  # pragma: no cover - compiled
 @njit(cache=True, nogil=True, error_model="numpy")
 def ldl_solve(L, D, b, x, mt):  # pragma: no cover - compiled
     """Solve ``L D L^T x = b`` (factors from :func:`ldl_factor`); ``x`` may alias ``b``."""
-    m = mt.ndim
+    m = dim(mt)
     for i in range(m):
         s = b[i]
         for j in range(i):

@@ -22,8 +22,12 @@ The method (one implementation for a single pose and a batch alike)
   right; where ``H_F`` is singular only its null direction is regularised. An exact line
   search on the piecewise-quadratic ``q`` (Armijo test, then the root of the piecewise-linear
   ``phi'``) keeps the method globally convergent. The start is the free set guessed from the
-  unbounded solution (the cables it leaves within their bounds plus the ``m`` largest), or,
-  with ``dual0`` (a control loop's previous multipliers), the free set those induce.
+  unbounded solution (the cables it leaves within their bounds plus the ``m`` largest), solved
+  exactly, or, with ``dual0`` (a control loop's previous multipliers), the free set those
+  induce. Every iterate that is not certified, the start included, is tested as a Farkas
+  direction (below): on an infeasible pose the multipliers run off along a separating
+  direction, and the test reuses the projections ``s_i . lambda`` of the evaluation (one pass
+  over the cables, no products), so most infeasible poses are decided at the start.
 * **Exact finite fallback: the dual active-set method of Goldfarb and Idnani** (Math.
   Programming 27, 1983). A pose that Newton has not certified after ``max_iter`` steps, or
   whose ``S`` is rank deficient, is solved by it in the variables ``y = w (t - r)`` (identity
@@ -55,17 +59,28 @@ For two rows this reproduces the NumPy kernel ``min_norm2`` (now the test oracle
 tensions within ~1e-12 relative), except that rank-deficient poses (all cables parallel),
 which that kernel leaves ``FAILED``, are decided here.
 
-Compilation. One specialisation per ``m`` (the number of dimensions of a tag array fixes
-``m`` at compile time, so the short loops over wrench components are unrolled), compiled on
-the first call at that ``m`` and cached on disk (``cache=True``) for later processes.
-Parallel batches run blocks of poses on a thread pool (the compiled code releases the GIL)
-rather than a ``prange`` driver, which would add a second compilation. Measured on the
-2-core development machine while it was shared with other jobs (load average 5-8): a cold
-compile costs 8-12 s of CPU time per ``m`` (30-50 s wall at that load); a later process
-loads one ``m`` from the cache in 20-30 ms of CPU time (60-95 ms wall at that load), after
-a one-time numba start-up of about 0.4 s CPU on the first kernel call of the process.
-``python -m cddr_opt.allocation.kernels`` warms every ``m`` (``.ci/run`` does). Speed:
-``benchmarks/bench_kernels.py`` (results in ``benchmarks/results/kernels_qp.json``).
+Compilation. The hot part (start, Newton with its evaluation and line search, the ``L D L^T``
+solves) has one specialisation per ``m`` (the number of dimensions of a tag array fixes ``m``
+at compile time, so the short loops over wrench components are unrolled); the rarely run part
+(the active-set method, its primal answer, the Farkas test and projections) takes ``m`` as a
+run-time integer and is compiled once for every ``m`` (:func:`._linalg.dim`): its loops of
+fixed length would not pay for their compile time. Newton and the start are inlined at their
+one call site each (a call with two dozen array arguments cost 30-100 ns per pose). Everything
+is compiled on the first call at that ``m`` and cached on disk (``cache=True``) for later
+processes. Parallel batches run blocks of poses on a thread pool (the compiled code releases
+the GIL) rather than a ``prange`` driver, which would add a second compilation. Measured on
+the 2-core development machine while it was shared with other jobs (load average 3-5; CPU
+time of ``warm(m)`` in a fresh process and a fresh cache, ``time.process_time()``): the first
+``m`` costs 11-14 s of CPU time (the code before the split, in the same conditions: 10-11 s),
+each further ``m`` 8 s (before: 11-12 s, everything was per ``m``); a later process loads one
+``m`` from the cache in about 0.25 s of CPU time, most of it numba's one-time start-up.
+``python -m cddr_opt.allocation.kernels`` warms every ``m`` (``.ci/run`` does).
+
+Speed: ``benchmarks/bench_kernels.py`` (results in ``benchmarks/results/kernels_qp.json``).
+CPU time per pose on one thread (its ``kernel_cpu_us_per_pose_one_thread``, 200,000 poses of
+each workload, best of 5, load average about 4): m = 2 (square, n = 4) 0.34 us, m = 3 (spidar,
+n = 8, binding bounds) 0.82 us, m = 6 (CoGiRo, n = 8) 1.14 us; the code before the changes
+above, in the same run: 0.41, 1.26 and 1.74 us (identical statuses and tensions).
 
 Units: tensions and wrenches in newtons [N] (torque rows [N m]); ``S`` has unit force columns
 and moment rows [m]; ``lambda`` in [N/N] (the objective's gradient with respect to ``f`` is
@@ -245,9 +260,8 @@ def _line_search(zp, d, slope0, sp, lo, hi, w2i, ev_a, ev_s, mt):  # pragma: no 
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _project(d, sp, sg, mt):  # pragma: no cover - compiled
+def _project(d, sp, sg, m):  # pragma: no cover - compiled
     """Write the projections ``sg_i = s_i . d`` of a direction ``d`` on the cables."""
-    m = mt.ndim
     for i in range(sp.shape[1]):
         si = 0.0
         for a in range(m):
@@ -256,7 +270,7 @@ def _project(d, sp, sg, mt):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _farkas_margin(d, fv, lo, hi, sn, sg, mt):  # pragma: no cover - compiled
+def _farkas_margin(d, fv, lo, hi, sn, sg, m):  # pragma: no cover - compiled
     """Return the Farkas margin ``(d . f - h(d)) / (|d|_inf scale)`` of a direction ``d``.
 
     ``sg`` holds the projections ``s_i . d`` (:func:`_project`; :func:`_evaluate` leaves them
@@ -269,7 +283,6 @@ def _farkas_margin(d, fv, lo, hi, sn, sg, mt):  # pragma: no cover - compiled
     bound counts as zero: the certificate then holds for ``S`` perturbed at that relative level
     (rounding), as every floating-point certificate does.
     """
-    m = mt.ndim
     n = sg.shape[0]
     dn = 0.0
     df = 0.0
@@ -369,24 +382,39 @@ def _newton(lam, n_steps, tol, trA, sp, fv, lo, hi, r, w2i, sn, z, t, zp, g, d, 
     """
     m = mt.ndim
     n = sp.shape[1]
-    res, scale, q = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, sg, mt)
     have_prev = False
     q_prev = 0.0
     slope_prev = 0.0
+    res0 = 0.0
     piv = _PIV_TOL * trA
-    for it in range(n_steps + 1):
+    it = 0
+    # one evaluation per pass (one copy of it in the compiled code); what the pass evaluates:
+    # 0 a Newton iterate (or the start), 1 the line search's point, 2 a polishing step's
+    # point, 3 the point before that polishing step (restored)
+    mode = 0
+    while True:
+        res, scale, q = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, sg, mt)
+        if mode == 2:
+            if res < res0:
+                return 0, it, res, scale, np.nan
+            for a in range(m):
+                lam[a] = plam[a]
+            mode = 3
+            continue
+        if mode == 3:
+            return 0, it, res, scale, np.nan
         conv = res <= tol * scale
-        if have_prev and not conv and q < q_prev + 1e-4 * slope_prev:
+        if mode == 0 and have_prev and not conv and q < q_prev + 1e-4 * slope_prev:
             alpha, unbounded = _line_search(zp, d, slope_prev, sp, lo, hi, w2i, ev_a, ev_s, mt)
             if unbounded:
-                _project(d, sp, sg, mt)
-                mg_d = _farkas_margin(d, fv, lo, hi, sn, sg, mt)
+                _project(d, sp, sg, sp.shape[0])
+                mg_d = _farkas_margin(d, fv, lo, hi, sn, sg, sp.shape[0])
                 if mg_d > tol:
                     return 1, it, res, scale, mg_d
             for a in range(m):
                 lam[a] = plam[a] + alpha * d[a]
-            res, scale, q = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, sg, mt)
-            conv = res <= tol * scale
+            mode = 1
+            continue
         if conv:
             if res > 1e-3 * tol * scale:
                 # polishing step (iterative refinement), kept where it lowers the residual
@@ -395,16 +423,11 @@ def _newton(lam, n_steps, tol, trA, sp, fv, lo, hi, r, w2i, sn, z, t, zp, g, d, 
                 for a in range(m):
                     plam[a] = lam[a]
                     lam[a] = lam[a] + d[a]
-                res2, scale2, _ = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, sg, mt)
-                if res2 < res:
-                    res, scale = res2, scale2
-                else:
-                    for a in range(m):
-                        lam[a] = plam[a]
-                    res, scale, _ = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, sg,
-                                              mt)
+                res0 = res
+                mode = 2
+                continue
             return 0, it, res, scale, np.nan
-        mg = _farkas_margin(lam, fv, lo, hi, sn, sg, mt)
+        mg = _farkas_margin(lam, fv, lo, hi, sn, sg, sp.shape[0])
         if mg > tol:
             for a in range(m):
                 d[a] = lam[a]
@@ -426,14 +449,15 @@ def _newton(lam, n_steps, tol, trA, sp, fv, lo, hi, r, w2i, sn, z, t, zp, g, d, 
         q_prev = q
         slope_prev = slope
         have_prev = True
-        res, scale, q = _evaluate(lam, sp, fv, lo, hi, r, w2i, sn, z, t, g, H, sg, mt)
+        it += 1
+        mode = 0
     return 2, n_steps, res, scale, np.nan
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv, zv, rb,
                      eq, lam_e, c_e, G, LG, DG, b_e, gv, v, full, lam0,
-                     mt):  # pragma: no cover - compiled
+                     m):  # pragma: no cover - compiled
     """Goldfarb-Idnani dual active-set method for one pose in ``y = w (t - r)``.
 
     ``min |y|^2 / 2`` s.t. ``M y = g`` (``M = S / w``, ``g = f - S r``), ``a <= y <= b``.
@@ -446,8 +470,10 @@ def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, s
     the primal point and its active bounds), 1 infeasible (``d`` the Farkas direction of the
     dual ray, ``lam`` the multipliers reached), 2 step cap reached; ``n_eq`` the equations
     active (``eq[:n_eq]``; the others were dependent and met).
+
+    ``m`` is a run-time integer: the fallback is compiled once for every ``m`` (its loops of
+    fixed length would not pay for their compile time).
     """
-    m = mt.ndim
     n = sp.shape[1]
     for i in range(n):
         w = wt[i]
@@ -541,7 +567,7 @@ def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, s
                 mk = M[eq[k], i]
                 for k2 in range(k + 1):
                     G[k, k2] += mk * M[eq[k2], i]
-        ldl_factor(G, LG, DG, G, 0.0, 0.0, v, mt)
+        ldl_factor(G, LG, DG, G, 0.0, 0.0, v, m)
         for _ in range(2):  # the projection twice: "twice is enough" (re-orthogonalisation)
             for k in range(n_eq):
                 s = 0.0
@@ -549,7 +575,7 @@ def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, s
                     if st[i] == 0:
                         s += M[eq[k], i] * zv[i]
                 b_e[k] = s
-            ldl_solve(LG, DG, b_e, v, mt)
+            ldl_solve(LG, DG, b_e, v, m)
             for k in range(n_eq):
                 c_e[k] += v[k]
             for i in range(n):
@@ -641,7 +667,7 @@ def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, s
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _primal_answer(tol, n_eq, sp, fv, lo, hi, r, wt, sn, lam, M, y, st, eq, t, g, G, LG, DG, b_e,
-                   v, mt):  # pragma: no cover - compiled
+                   v, m):  # pragma: no cover - compiled
     """Tensions of the active-set method's optimum, refined and certified in the primal.
 
     Where the optimal multipliers are large against the tensions (nearly antiparallel free
@@ -651,9 +677,9 @@ def _primal_answer(tol, n_eq, sp, fv, lo, hi, r, wt, sn, lam, M, y, st, eq, t, g
     and the KKT conditions are checked directly: the residual ``|S t - f|_1 <= tol * scale``
     and the bound multipliers ``mu_i = w_i^2 (t_i - r_i) - s_i . lambda`` (zero on free cables,
     >= 0 at ``t_min``, <= 0 at ``t_max``) within ``tol`` of the size of their terms.
-    Returns ``(ok, res, scale, stationarity)``.
+    Returns ``(ok, res, scale, stationarity)``. ``m`` a run-time integer (as for
+    :func:`_dual_active_set`).
     """
-    m = mt.ndim
     n = sp.shape[1]
     for k in range(m):
         for k2 in range(k + 1):
@@ -671,7 +697,7 @@ def _primal_answer(tol, n_eq, sp, fv, lo, hi, r, wt, sn, lam, M, y, st, eq, t, g
                 mk = M[eq[k], i]
                 for k2 in range(k + 1):
                     G[k, k2] += mk * M[eq[k2], i]
-    ldl_factor(G, LG, DG, G, 0.0, 0.0, v, mt)
+    ldl_factor(G, LG, DG, G, 0.0, 0.0, v, m)
     for _ in range(2):
         for a in range(m):
             s = fv[a]
@@ -680,7 +706,7 @@ def _primal_answer(tol, n_eq, sp, fv, lo, hi, r, wt, sn, lam, M, y, st, eq, t, g
             g[a] = s
         for k in range(m):
             b_e[k] = g[eq[k]] if k < n_eq else 0.0
-        ldl_solve(LG, DG, b_e, v, mt)
+        ldl_solve(LG, DG, b_e, v, m)
         for i in range(n):
             if st[i] == 0:
                 dy = 0.0
@@ -747,6 +773,7 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
     fd, lam_e, c_e, b_e, gv, lam0 = vm[7], vm[8], vm[9], vm[10], vm[11], vm[12]
     D, DG, DA = D2[0], D2[1], D2[2]
     A, H, L, G, LG, LA = mm[0], mm[1], mm[2], mm[3], mm[4], mm[5]
+    m_rt = sp.shape[0]  # m as a run-time integer: the rarely run parts serve every m
     for p in range(i0, i1):
         pf = p if f.shape[0] > 1 else 0
         for a in range(m):
@@ -840,18 +867,18 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
                 # (full rank: from the equality-constrained minimum lam0 of the default start)
                 gi, gsteps, n_eq = _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, fd, M, y,
                                                     ya, yb, ub, st, npv, zv, rb, eq, lam_e, c_e, G,
-                                                    LG, DG, b_e, gv, v, full_rank, lam0, mt)
+                                                    LG, DG, b_e, gv, v, full_rank, lam0, m_rt)
                 steps += gsteps
                 if gi == 0:
                     ok, res, scale, stat = _primal_answer(tol, n_eq, sp, fv, lo, hi, r, wt, sn,
                                                           lam, M, y, st, eq, t, g, G, LG, DG, b_e,
-                                                          v, mt)
+                                                          v, m_rt)
                     if ok:
                         code = 0
                         kkt = max(res / scale, stat)
                 if gi == 1:
-                    _project(fd, sp, sg, mt)
-                    margin = _farkas_margin(fd, fv, lo, hi, sn, sg, mt)
+                    _project(fd, sp, sg, m_rt)
+                    margin = _farkas_margin(fd, fv, lo, hi, sn, sg, m_rt)
                     if margin > tol:
                         code = 1
                 # polish the multipliers (or, for a wrench within the tolerance band outside the
