@@ -359,9 +359,15 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
         X, F = np.empty((1, dof)), np.empty((1, m))
         buf = bufs[key] = (X, F, np.empty((6, 1)), X[0], F[0], _setter(dof), _setter(m))
     X, F, info, x1, f1, set_q, set_w = buf  # this thread's inputs (the driver releases the GIL)
-    try:
-        set_q(x1, q)
-        set_w(f1, w)
+    try:  # arrays by NumPy's copy, sequences item by item (_setter)
+        if tq is np.ndarray:
+            x1[:] = q
+        else:
+            set_q(x1, q)
+        if tw is np.ndarray:
+            f1[:] = w
+        else:
+            set_w(f1, w)
     except (TypeError, ValueError):
         return None
     if t_min is not None or t_max is not None:
