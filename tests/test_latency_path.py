@@ -318,3 +318,26 @@ def test_retry_writes_the_general_paths_answers(method):
     np.testing.assert_array_equal(info[1, idx], ref.objective)
     np.testing.assert_array_equal(info[2, idx], ref.residual)
     assert (T[[0, 1, 3]] == -1.0).all()
+
+
+@pytest.mark.parametrize("method", ["qp", "lp"])
+def test_one_pose_from_many_threads(method):
+    """The single-pose inputs live in per-thread buffers: threads never see each other's pose."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    robot = _robot("cogiro")
+    rng = np.random.default_rng(21)
+    Q = np.zeros((64, 6))  # CoGiRo's workspace (as benchmarks/bench_latency.py)
+    Q[:, :3] = rng.uniform(-1.0, 1.0, (64, 3)) * [2.0, 1.5, 0.5] + [0.0, 0.0, 2.0]
+    Q[:, 3:] = rng.uniform(-0.05, 0.05, (64, 3))
+    W = robot.holding_wrench(Q) + rng.uniform(-100.0, 100.0, (64, 6))
+    batch = allocate(robot, Q, W, method)
+
+    def solve(i: int) -> np.ndarray:
+        return np.array([allocate(robot, Q[i], W[i], method).tensions for _ in range(20)])
+
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        results = list(pool.map(solve, range(64)))
+    for i, T in enumerate(results):
+        np.testing.assert_array_equal(T, np.broadcast_to(batch.tensions[i], T.shape))
+    assert (batch.status == "optimal").any()
