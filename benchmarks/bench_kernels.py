@@ -12,9 +12,10 @@ Workloads (issue 12):
   91.058 kg (COM (-0.034, -0.013, 0.264) m) plus uniform random +-600 N / +-200 N m, bounds
   100..5000 N.
 
-Per workload, in one run: the kernel's rate on all poses (best of ``--repeats``, both cores)
-and its CPU time per pose (all threads; less sensitive to other jobs on the machine than the
-wall-clock rate),
+Per workload, in one run: the kernel's rate on all poses (best of ``--repeats``, both cores),
+its CPU time per pose (all threads; less sensitive to other jobs on the machine than the
+wall-clock rate) and on one thread (``norm2._solve_range`` over all poses in one call, best of
+``--repeats``),
 ``daqp.solve`` in a Python loop on the first ``--daqp-poses`` poses (same problem: identity
 Hessian, the bounds and ``S t = w``), the ratio, the status agreement and largest tension
 difference with DAQP on that subset; for m = 2 also today's NumPy kernel
@@ -37,7 +38,7 @@ import time
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from cddr_opt.allocation.kernels import solve_norm2
+from cddr_opt.allocation.kernels import norm2, solve_norm2
 from cddr_opt.allocation.status import INFEASIBLE, OPTIMAL
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
@@ -121,6 +122,28 @@ def best_of(fn, repeats: int):
     return best, out
 
 
+def cpu_one_thread(S, F, lo: float, hi: float, repeats: int) -> float:
+    """CPU time [us] per pose of the compiled range routine in this thread, best of ``repeats``.
+
+    ``norm2._solve_range`` over all poses in one call (no thread pool): the measure the team
+    uses on a shared machine (CPU time of one thread is less sensitive to other jobs than a
+    wall-clock rate; rate on 2 threads ~= 2 / this value M poses/s).
+    """
+    N, m, n = S.shape
+    row = np.ones((1, n))
+    args = (S, F, lo * row, hi * row, row, 0.0 * row, norm2._NO_DUAL[m], norm2.DEFAULT_TOL,
+            norm2.DEFAULT_MAX_ITER, np.empty((N, n)), np.empty(N, dtype=np.int8), np.empty(N),
+            np.empty((N, m)), np.empty(N, dtype=np.int64), np.empty(N), np.empty((N, m)),
+            norm2._M_TAGS[m])
+    best = np.inf
+    for _ in range(repeats):
+        gc.collect()
+        c0 = time.process_time()
+        norm2._solve_range(0, N, *args)
+        best = min(best, time.process_time() - c0)
+    return best / N * 1e6
+
+
 def latency(S1, F1, lo, hi, calls: int) -> tuple[float, float]:
     """Median [us] of ``solve_norm2`` on one pose, and of one bare ``daqp.solve``."""
     import daqp
@@ -174,6 +197,7 @@ def main() -> None:
         c0 = time.process_time()
         solve_norm2(S, F, lo, hi)
         cpu_us = (time.process_time() - c0) / N * 1e6  # CPU time of all threads, per pose
+        cpu_1t = cpu_one_thread(S, F, lo, hi, args.repeats)
         k = min(args.daqp_poses, N)
         t_d, T_d = daqp_loop(S[:k], F[:k], lo, hi)
         ok_d = np.isfinite(T_d[:, 0])
@@ -184,6 +208,7 @@ def main() -> None:
         row = {
             "workload": name, "m": m, "n": n, "n_poses": N, "t_min": lo, "t_max": hi,
             "kernel_s": t_k, "kernel_poses_per_s": rate, "kernel_cpu_us_per_pose": cpu_us,
+            "kernel_cpu_us_per_pose_one_thread": cpu_1t,
             "daqp_poses": k, "daqp_poses_per_s": rate_d, "ratio_vs_daqp": rate / rate_d,
             "optimal_fraction": float(np.mean(res.status == OPTIMAL)),
             "infeasible_fraction": float(np.mean(res.status == INFEASIBLE)),
