@@ -72,12 +72,13 @@ from .simplex import (
     OPTIMAL_LP,
     UNBOUNDED_LP,
     as_batch,
+    bounds_scale,
     check_tensions,
     farkas_margin,
-    pose_scales,
     run_kernel,
     store,
     unit_scale,
+    wrench_scales,
 )
 
 __all__ = ["solve_linear", "warm"]
@@ -104,10 +105,13 @@ def _linear_range(S, w, lo, hi, cost, tol, max_iter, p0, p1, T_out, status, obj,
     lo_shared = lo.shape[0] == 1
     c_shared = cost.shape[0] == 1
     s_c = 1.0
+    bmax = bounds_scale(lo, hi, 0, n)  # shared bounds: their scale once
     for p in range(p0, p1):
         pb = 0 if lo_shared else p
         pc = 0 if c_shared else p
-        s_s, s_t = pose_scales(S, w, lo, hi, p, pb, m, n)
+        if not lo_shared:
+            bmax = bounds_scale(lo, hi, pb, n)
+        s_s, s_t = wrench_scales(S, w, p, m, n, bmax)
         if p == p0 or not c_shared:  # a shared cost row is scaled once
             cmax = 0.0
             for j in range(n):

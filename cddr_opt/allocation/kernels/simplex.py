@@ -630,12 +630,22 @@ def scratch(r, nc):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def pose_scales(S, w, lo, hi, p, pb, m, n):
-    """Scales of pose ``p``: ``max |S|`` and the tension scale.
+def bounds_scale(lo, hi, pb, n):
+    """``max(|t_min|_inf, |t_max|_inf)`` of bounds row ``pb`` (finite bounds only) [N]."""
+    tmax = 0.0
+    for j in range(n):
+        v = abs(lo[pb, j])
+        if v > tmax:
+            tmax = v
+        v = abs(hi[pb, j])
+        if v > tmax and v < np.inf:
+            tmax = v
+    return tmax
 
-    The tension scale is that of ``max(|w|_inf / max|S|, |t_min|_inf, |t_max|_inf)`` (finite
-    bounds only) [N]; ``pb`` is the bounds row of the pose.
-    """
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def wrench_scales(S, w, p, m, n, bmax):
+    """:func:`pose_scales` with the bounds' part ``bmax`` (:func:`bounds_scale`) given."""
     smax = 0.0
     for k in range(m):
         for j in range(n):
@@ -648,15 +658,17 @@ def pose_scales(S, w, lo, hi, p, pb, m, n):
         v = abs(w[p, k])
         if v > tmax:
             tmax = v
-    tmax = tmax / s_s
-    for j in range(n):
-        v = abs(lo[pb, j])
-        if v > tmax:
-            tmax = v
-        v = abs(hi[pb, j])
-        if v > tmax and v < np.inf:
-            tmax = v
-    return s_s, unit_scale(tmax)
+    return s_s, unit_scale(max(tmax / s_s, bmax))
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def pose_scales(S, w, lo, hi, p, pb, m, n):
+    """Scales of pose ``p``: ``max |S|`` and the tension scale.
+
+    The tension scale is that of ``max(|w|_inf / max|S|, |t_min|_inf, |t_max|_inf)`` (finite
+    bounds only) [N]; ``pb`` is the bounds row of the pose.
+    """
+    return wrench_scales(S, w, p, m, n, bounds_scale(lo, hi, pb, n))
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
