@@ -27,8 +27,8 @@ the other engineers; CPU time of one thread, best of 3, ``time.process_time``):
 
 * per pose, on the workloads of ``benchmarks/bench_kernels_lp.py`` (2e5 poses each; the
   same run, the previous two-phase tableau engine in brackets): m = 2, n = 4 (square, bounds
-  0.1..10 N) 0.36 us (0.70 us); m = 3, n = 8 (spidar, 1..10 N) 1.00 us (1.33 us); m = 6,
-  n = 8 (cogiro, 100..5000 N) 1.84 us (2.51 us). Pivots a pose 2.0 / 3.75 / 6.2 (2.0 / 4.0
+  0.1..10 N) 0.34 us (0.69 us); m = 3, n = 8 (spidar, 1..10 N) 1.00 us (1.32 us); m = 6,
+  n = 8 (cogiro, 100..5000 N) 1.88 us (2.50 us). Pivots a pose 2.0 / 3.75 / 6.2 (2.0 / 4.0
   / 6.9): all of them in the dual phase. The rate on ``k`` threads is about ``k`` over these.
   Measured and rejected on the same workloads: exact dual steepest edge (2% fewer pivots at
   m = 6, 15% more time), bound flipping in the ratio test (pivots 3.75 -> 2.87 at m = 3 but
