@@ -76,6 +76,11 @@ m = 6, n = 8 (cogiro)       9.62 (10.4 pivots)  3.19 (7.3 pivots)
 * the small helpers are inlined and the per-pose code is written out in the block driver
   (each call that passes arrays costs reference counting); the only called function,
   :func:`_refined_solve`, is on the rare path.
+
+Caveat for maintainers: the driver inlines :func:`~.simplex.pose_scales`,
+:func:`~.simplex.check_tensions`, :func:`~.simplex.farkas_margin` and
+:func:`~.simplex.store`, and numba's cache does not track calls across modules: after editing
+those, delete this module's entries of numba's cache directory (``NUMBA_CACHE_DIR``).
 """
 
 from __future__ import annotations
