@@ -39,7 +39,8 @@ def per_pose_times(fn, items, number=30, repeat=3) -> np.ndarray:
 def workload(name: str, N: int, rng: np.random.Generator):
     """Poses, wrenches and bounds of one robot."""
     if name == "square":
-        robot = CableRobot.paper_square()
+        sq = CableRobot.paper_square()  # with limits 0.1..10 N, as DAQP's problem
+        robot = CableRobot(sq.anchors, name="square", t_min=0.1, t_max=10.0)
         half = 0.329 - 0.01
         Q = rng.uniform(-half, half, (N, 2))
         ang = rng.uniform(0.0, 2.0 * np.pi, N)
