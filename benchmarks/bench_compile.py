@@ -6,7 +6,10 @@ m = 6) this benchmark starts fresh Python processes with an empty numba cache di
 (``NUMBA_CACHE_DIR``, so nothing compiled earlier is reused) and, in each, times with
 ``time.process_time()`` (CPU seconds of the process, all threads):
 
-* ``import``: ``import cddr_opt`` (numba's own start-up included);
+* ``import``: ``import cddr_opt``;
+* ``numba start-up``: the process's first compiled call, ``robot.structure_matrix`` of one pose
+  (numba initialises its typing and target contexts on the first dispatch of any compiled
+  function, about 0.3 s once per process, then loads or compiles the geometry kernel);
 * ``qp one pose``, then ``lp one pose``: the first ``allocate(robot, q, w, method)`` of one pose;
 * ``qp batch``, then ``lp batch``: the first ``allocate`` of a 10,000-pose batch (the batch
   path; what the one-pose call compiled already is reused).
@@ -60,6 +63,9 @@ else:
     Q[:, :3] += rng.uniform(-0.2, 0.2, (10_000, 3))
     W = robot.holding_wrench(Q)
     lo, hi = 100.0, 5000.0
+t = time.process_time()
+robot.structure_matrix(Q[:1])  # numba's one-off start-up, with the cached geometry kernel
+out["numba start-up"] = time.process_time() - t
 for label, q, w in (("one pose", Q[0], W[0]), ("batch", Q, W)):
     for method in ("qp", "lp"):
         t = time.process_time()
@@ -90,11 +96,13 @@ def main() -> None:
                 total = t["qp one pose"] + t["lp one pose"] + t["qp batch"] + t["lp batch"]
                 floor = COLD_FLOOR_S if phase == "cold" else CACHED_FLOOR_S
                 row = {"robot": robot, "phase": phase, "import_s": t["import"],
+                       "numba_startup_s": t["numba start-up"],
                        "qp_one_pose_s": t["qp one pose"], "lp_one_pose_s": t["lp one pose"],
                        "qp_batch_s": t["qp batch"], "lp_batch_s": t["lp batch"],
                        "qp_plus_lp_s": total, "floor_s": floor, "meets_floor": total <= floor}
                 rows.append(row)
-                print(f"{robot:7s} {phase:6s} import {t['import']:.2f} s, qp + lp "
+                print(f"{robot:7s} {phase:6s} import {t['import']:.2f} s, numba start-up "
+                      f"{t['numba start-up']:.2f} s, qp + lp "
                       f"{total:.3f} s CPU (one pose {t['qp one pose']:.3f} + "
                       f"{t['lp one pose']:.3f}, batch {t['qp batch']:.3f} + "
                       f"{t['lp batch']:.3f})", flush=True)
