@@ -50,7 +50,7 @@ _HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, _HERE)
 sys.path.insert(0, os.path.join(os.path.dirname(_HERE), "tests"))
 # today's 2-row NumPy kernels, kept as test oracles under tests/oracles/
-from oracles import batch2 as batch  # type: ignore[import-not-found]  # noqa: E402
+from oracles import batch2 as batch  # noqa: E402
 from results_io import write_results  # noqa: E402
 
 

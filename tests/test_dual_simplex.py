@@ -44,6 +44,7 @@ def against_highs(S, w, lo, hi, cost):
         assert (res.certificate[opt] <= 1e-10).all()
     inf = res.status == INFEASIBLE
     if inf.any():
+        assert res.farkas is not None
         check_farkas(S[inf], w[inf], lo[inf], hi[inf], res.farkas[inf])
     assert (res.iterations <= 2 * max_pivots(m, n)).all()
     return res
