@@ -34,8 +34,11 @@ driver (that, not a second set of argument types, is the drivers' compile cost: 
 kernels cached, ``drive_qp`` at one ``m`` still costs about as much CPU time as the kernel's
 own first compile). Measured in a fresh cache on the shared 2-core machine (load
 average about 3, CPU time): the first ``allocate(robot, q, w, "qp")`` at ``m = 2`` costs
-about 22 s (the kernel's own compile, about 12 s, plus the driver's), the first ``"lp"``
-about 17 s more (the LP kernel about 13 s); batches then compile nothing more (they run
+about 22-25 s (numba's compile events: the kernel ``_solve_range`` about 13.5 s, of which
+the Goldfarb-Idnani fallback ``_dual_active_set`` 3.8 s; :func:`_prepare` 6.5 s, of which the
+four geometry routines 1.5 s; :func:`_back` 1.9 s; the driver itself 3.5 s), the first
+``"lp"`` about 14 s more (``_linear_range`` about 11.5 s; :func:`_prepare` is shared, as
+both drivers pass ``m`` as a run-time integer); batches then compile nothing more (they run
 the same drivers; before, with the single-pose drivers passing literal integers, the kernels
 were compiled twice, ``Literal[int]`` and ``int64``, and a first batch cost 10 s more).
 :func:`warm` compiles the drivers and ``python -m cddr_opt.allocation.kernels`` calls it; a
@@ -397,9 +400,10 @@ def drive_qp(rob, X, F, bnd, p0, p1, T, D, info, mt):  # pragma: no cover - comp
     mt : ndarray
         The kernel's tag of ``m`` (``m`` dimensions).
     """
-    m = mt.ndim
-    # integers as run-time values: a literal argument (``0``, a global) would make numba
-    # compile the kernel again for ``Literal[int]`` argument types
+    # integers as run-time values: a literal argument (``0``, a global, ``mt.ndim``) would
+    # make numba compile the callee again for ``Literal[int]`` argument types (``_prepare``
+    # is shared with drive_lp this way)
+    m = F.shape[1]
     zero = p0 - p0
     max_iter = zero + DEFAULT_MAX_ITER
     for c0 in range(p0, p1, _CHUNK):
