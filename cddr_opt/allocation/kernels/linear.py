@@ -32,7 +32,8 @@ the other engineers; CPU time of one thread, best of 3, ``time.process_time``):
   / 6.9): all of them in the dual phase. The rate on ``k`` threads is about ``k`` over these.
   Measured and rejected on the same workloads: exact dual steepest edge (2% fewer pivots at
   m = 6, 15% more time), bound flipping in the ratio test (pivots 3.75 -> 2.87 at m = 3 but
-  20% more time), the final checks in a separate function (no compile saving).
+  20% more time), the final checks in a separate function (no compile saving), the engine's
+  small helpers inlined too (1 s more compilation, no speed change).
 * compilation: one compilation serves every ``m`` and ``n`` (run-time sizes). The first call
   of :func:`solve_linear` in a fresh cache costs about 12 s CPU under that load (18 s with the
   previous engine; the rest of the LP kernels, :mod:`.linf` and :mod:`.feasibility`, compile
