@@ -6,11 +6,10 @@ through the public :func:`cddr_opt.allocate`, compared pose by pose with
 * ``qp`` (bounded minimum 2-norm): Clarabel's own API at ``tol_gap_abs = tol_gap_rel =
   tol_feas = 1e-12``; the optimum is unique, so the tensions are compared. An interior-point
   answer is accurate to about the square root of its tolerance in the tensions near a bound,
-  so the reference is also *polished*: the cables Clarabel leaves within 1e-6 of the scale of a
-  bound are fixed there and the others solved exactly (minimum norm of ``S_F t_F = w - S_B
-  t_B``, ``numpy.linalg.lstsq``); the polished answer replaces Clarabel's when it is within the
-  bounds. Both deviations are reported (``max_rel_error`` against the polished reference,
-  ``max_rel_error_raw`` against Clarabel's own answer);
+  so the reference is also *polished* (:func:`polish`): solved exactly on Clarabel's active
+  set, and used where it provably satisfies the KKT conditions (``polished`` counts those
+  poses; the others keep Clarabel's answer). Both deviations are reported (``max_rel_error``
+  against the polished reference, ``max_rel_error_raw`` against Clarabel's own answer);
 * ``lp`` (minimum 1-norm) and ``linf`` (minimum largest tension): HiGHS (``highspy``, its own
   API, primal and dual feasibility tolerances 1e-10); LP optima need not be unique, so the
   optimal values are compared.
@@ -118,23 +117,40 @@ def clarabel_qp(S: np.ndarray, W: np.ndarray, lo: float, hi: float):
 
 
 def polish(S: np.ndarray, W: np.ndarray, T: np.ndarray, lo: float, hi: float,
-           scale: np.ndarray) -> np.ndarray:
-    """Clarabel's answers with the free cables solved exactly on its active set (see above)."""
+           scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Clarabel's answers solved exactly on their active set, where that is provably optimal.
+
+    For bands of 1e-6, 1e-8 and 1e-10 of the scale, the cables Clarabel leaves within the band
+    of a bound are fixed there and the others solved exactly (``t_F = S_F^T lambda``,
+    ``S_F t_F = w - S_B t_B``); the first candidate that satisfies the KKT conditions (bounds
+    and ``S t = w`` to 1e-12 of the scale, stationarity of the free cables and the signs of the
+    bound multipliers ``t_i - s_i . lambda`` to 1e-10) is the unique optimum and replaces
+    Clarabel's answer. Returns the answers and which poses were polished.
+    """
     P = T.copy()
+    done = np.zeros(len(T), dtype=bool)
     for i in np.flatnonzero(np.isfinite(T[:, 0])):
-        t, band = T[i], 1e-6 * scale[i]
-        at_lo, at_hi = t - lo <= band, hi - t <= band
-        free = ~(at_lo | at_hi)
-        fixed = np.where(at_lo, lo, hi)
-        rhs = W[i] - S[i][:, ~free] @ fixed[~free]
-        x = t.copy()
-        x[~free] = fixed[~free]
-        if free.any():
-            x[free] = np.linalg.lstsq(S[i][:, free], rhs, rcond=None)[0]
-        tol = 1e-12 * scale[i]
-        if np.all(x >= lo - tol) and np.all(x <= hi + tol):
-            P[i] = x
-    return P
+        t, sc, Si = T[i], scale[i], S[i]
+        for band in (1e-6, 1e-8, 1e-10):
+            at_lo, at_hi = t - lo <= band * sc, hi - t <= band * sc
+            free = ~(at_lo | at_hi)
+            x = np.where(at_lo, lo, hi).astype(float)
+            rhs = W[i] - Si[:, ~free] @ x[~free]
+            if free.any():
+                lam = np.linalg.lstsq(Si[:, free] @ Si[:, free].T, rhs, rcond=None)[0]
+                x[free] = Si[:, free].T @ lam
+            else:
+                lam = np.linalg.lstsq(Si.T, x, rcond=None)[0]
+            mu = x - Si.T @ lam  # >= 0 at t_min, <= 0 at t_max, 0 on the free cables
+            tol = 1e-12 * sc
+            if (np.all(x >= lo - tol) and np.all(x <= hi + tol)
+                    and np.abs(Si @ x - W[i]).max() <= tol
+                    and np.all(np.abs(mu[free]) <= 1e-10 * sc)
+                    and np.all(mu[at_lo & ~at_hi] >= -1e-10 * sc)
+                    and np.all(mu[at_hi & ~at_lo] <= 1e-10 * sc)):
+                P[i], done[i] = x, True
+                break
+    return P, done
 
 
 def highs_lp(S: np.ndarray, W: np.ndarray, lo: float, hi: float, minmax: bool):
@@ -196,17 +212,19 @@ def compare(name: str, method: str, robot, Q, W, lo, hi, S, scale):
     t0 = time.perf_counter()
     if method == "qp":
         T_raw, solved, failed = clarabel_qp(S, W, lo, hi)
-        T_ref = polish(S, W, T_raw, lo, hi, scale)
+        T_ref, polished = polish(S, W, T_raw, lo, hi, scale)
         reference = "Clarabel 1e-12"
         ok = ours & solved
         err = np.abs(res.tensions[ok] - T_ref[ok]).max(axis=1) / scale[ok]
         raw = np.abs(res.tensions[ok] - T_raw[ok]).max(axis=1) / scale[ok]
+        n_polished = int(polished[ok].sum())
     else:
         ob_ref, solved, failed = highs_lp(S, W, lo, hi, minmax=method == "linf")
         reference = "HiGHS"
         ok = ours & solved
         err = np.abs(np.asarray(res.objective)[ok] - ob_ref[ok]) / scale[ok]
         raw = err
+        n_polished = None
     t_ref = time.perf_counter() - t0
     compared = ~failed
     mismatch = int(np.count_nonzero(ours[compared] != solved[compared]))
@@ -218,6 +236,7 @@ def compare(name: str, method: str, robot, Q, W, lo, hi, S, scale):
             "max_rel_error": worst,
             "median_rel_error": float(np.median(err)) if err.size else 0.0,
             "max_rel_error_raw": float(raw.max()) if raw.size else 0.0,
+            "polished": n_polished,
             "floor_rel_error": FLOOR, "meets_floor": bool(worst <= FLOOR and mismatch == 0),
             "allocate_s": t_alloc, "reference_s": t_ref}
 
