@@ -1,8 +1,9 @@
 """A compiled bounded-variable primal simplex for one small dense LP (the LP kernels' engine).
 
-The min-max, margin and feasibility kernels (:mod:`.linf`, :mod:`.margin`, :mod:`.feasibility`;
-the ``lp`` kernel, :mod:`.linear`, has its own one-phase dual simplex, :mod:`.dual_simplex`,
-and shares this module's pose helpers) write their pose's problem into preallocated scratch as
+The margin and feasibility kernels (:mod:`.margin`, :mod:`.feasibility`; the ``lp`` kernel,
+:mod:`.linear`, has its own one-phase dual simplex, :mod:`.dual_simplex`, and the min-max
+kernel, :mod:`.linf`, its own m-row simplex; both share this module's pose helpers) write their
+pose's problem into preallocated scratch as
 
     min c^T x   s.t.   A x = b  (r rows),   lb <= x <= ub   (lb finite, ub may be inf)
 
