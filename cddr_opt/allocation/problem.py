@@ -24,6 +24,7 @@ and poses, or raw structure matrices) into an :class:`AllocationProblem`:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -91,11 +92,21 @@ class Bounds:
         return int(self.lo.shape[1])
 
     def full(self, N: int) -> tuple[FloatArray, FloatArray]:
-        """``(t_min, t_max)`` as ``(N, n)`` arrays (read-only broadcast views when shared)."""
-        n = self.n_cables
-        if self.shared:
-            return np.broadcast_to(self.lo, (N, n)), np.broadcast_to(self.hi, (N, n))
-        return self.lo, self.hi
+        """``(t_min, t_max)`` as ``(N, n)`` arrays (read-only broadcast views when shared).
+
+        The rows themselves when they already have ``N`` rows (a single pose, or per-pose
+        bounds); the broadcast views of a shared row are made once per ``N`` (``np.broadcast_to``
+        costs ~8 us, and methods read the bounds several times a call).
+        """
+        lo = self.lo
+        if lo.shape[0] == N or lo.shape[0] != 1:
+            return lo, self.hi
+        cache = self.__dict__.get("_full")
+        if cache is None or cache[0] != N:
+            n = lo.shape[1]
+            cache = (N, np.broadcast_to(lo, (N, n)), np.broadcast_to(self.hi, (N, n)))
+            object.__setattr__(self, "_full", cache)  # a cache of derived views, not a field
+        return cache[1], cache[2]
 
     def take(self, idx: NDArray[np.bool_] | NDArray[np.intp]) -> Bounds:
         """Return the bounds of the poses ``idx`` (a boolean mask or indices); shared rows stay."""
@@ -176,12 +187,12 @@ class AllocationProblem:
     @property
     def t_min(self) -> FloatArray:
         """Lower bounds ``(N, n)`` [N] (a read-only broadcast view when shared)."""
-        return self.bounds.full(self.n_poses)[0]
+        return self.bounds.full(self.S.shape[0])[0]
 
     @property
     def t_max(self) -> FloatArray:
         """Upper bounds ``(N, n)`` [N]; may be ``inf``."""
-        return self.bounds.full(self.n_poses)[1]
+        return self.bounds.full(self.S.shape[0])[1]
 
     @property
     def bounded_above(self) -> bool:
@@ -243,8 +254,18 @@ def _unit_scale(force: FloatArray, bounds: Bounds, valid: BoolArray) -> FloatArr
     ``force_scale / s`` lies in :data:`UNIT_RANGE` for the poses outside it (``s = 1``
     elsewhere); None when no pose needs it.
     """
-    if force.shape[0] == 0:
+    N = force.shape[0]
+    if N == 0:
         return None
+    if N == 1:  # one pose: the same maxima in Python floats (max is exact), no ufunc calls
+        if not valid[0]:
+            return None
+        sc = max(max(map(abs, force[0].tolist()), default=0.0),
+                 max((v for v in bounds.hi[0].tolist() if math.isfinite(v)), default=0.0),
+                 max(bounds.lo[0].tolist(), default=0.0), 0.0)
+        if sc == 0.0 or UNIT_RANGE[0] <= sc <= UNIT_RANGE[1]:
+            return None
+        return np.array([math.ldexp(1.0, math.frexp(sc)[1])])
     with np.errstate(invalid="ignore"):
         sc = force_scale(force, bounds.lo, bounds.hi)
         odd = (sc > 0) & ((sc < UNIT_RANGE[0]) | (sc > UNIT_RANGE[1])) & valid
@@ -257,6 +278,9 @@ def _unit_scale(force: FloatArray, bounds: Bounds, valid: BoolArray) -> FloatArr
 
 
 # ---------------------------------------------------------------------------- bounds
+_SCALARS = (float, int)
+
+
 def _bound_base(value: ArrayLike, N: int, n: int, name: str) -> np.ndarray:
     """Return a bound as given, reshaped to its base ``(1, n)`` or ``(N, n)``.
 
@@ -313,6 +337,14 @@ def make_bounds(
     A shared row with an invalid value always raises (it is not one pose's fault); per-pose
     rows raise only when ``per_pose`` is False (a single pose), else their poses are marked.
     """
+    if type(t_min) in _SCALARS and type(t_max) in _SCALARS:  # two valid numbers: two rows
+        try:
+            lo_v, hi_v = float(t_min), float(t_max)  # type: ignore[arg-type]
+        except OverflowError:
+            lo_v = hi_v = math.nan  # an int too large: the general path below says so
+        if math.isfinite(lo_v) and 0.0 <= lo_v <= hi_v:
+            return (Bounds(_readonly(np.full((1, n), lo_v)), _readonly(np.full((1, n), hi_v))),
+                    np.ones(N, dtype=bool))
     lo = _bound_base(t_min, N, n, "t_min")
     hi = _bound_base(t_max, N, n, "t_max")
     with np.errstate(invalid="ignore"):  # NaN compares False: the detailed checks below

@@ -8,6 +8,7 @@ was given); :func:`finalize` checks it against the problem -- ``S t = w`` and th
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -230,6 +231,8 @@ def finalize(
     become ``verification failed``; every pose without verified tensions gets NaN tensions,
     objective, residual and violation.
     """
+    if problem.single:
+        return _finalize_one(problem, out, method, elapsed, verify_tol)
     T = np.array(out.tensions, dtype=float, copy=True)
     status = np.array(out.status, dtype=np.int8, copy=True)
     obj = np.array(out.objective, dtype=float, copy=True)
@@ -242,13 +245,27 @@ def finalize(
     obj[drop] = np.nan
     res[drop] = np.nan
     viol[drop] = np.nan
-    if problem.single:
-        code = int(status[0])
-        return Allocation(T[0], bool(feasible[0]), STATUSES[code], float(obj[0]),
-                          float(res[0]), float(viol[0]), method, out.backend, elapsed,
-                          dict(out.extras))
     return Allocation(T, feasible, _STATUS_NAMES.take(status), obj, res, viol, method,
                       out.backend, elapsed, dict(out.extras))
+
+
+def _finalize_one(problem: AllocationProblem, out: MethodOutput, method: str, elapsed: float,
+                  verify_tol: float) -> Allocation:
+    """:func:`finalize` of a single pose: the same checks on Python scalars (no masking)."""
+    T = np.array(out.tensions, dtype=float, copy=True)
+    code = int(out.status[0])
+    res, viol, ok = verify_tensions(problem, T, verify_tol)
+    claimed = code == OPTIMAL or code == FEASIBLE
+    if claimed and not ok[0]:
+        code = UNVERIFIED
+    feasible = claimed and bool(ok[0])
+    if feasible:
+        obj, r, v = float(out.objective[0]), float(res[0]), float(viol[0])
+    else:
+        T[0] = np.nan
+        obj = r = v = math.nan
+    return Allocation.one_pose(T[0], feasible, STATUSES[code], obj, r, v, method, out.backend,
+                               elapsed, dict(out.extras))
 
 
 def empty_output(problem: AllocationProblem, backend: str, code: int = FAILED) -> MethodOutput:

@@ -119,12 +119,13 @@ def solve_pinv(problem: AllocationProblem, **options: OptionValue) -> MethodOutp
     else:
         raw, rank2 = pinv_general(problem.S, problem.force)
     # rounding slack relative to the pose's force scale (S t = f is homogeneous in (f, t))
-    bmax = np.where(np.isfinite(problem.t_max), problem.t_max, problem.t_min).max(axis=1)
+    lo, hi = problem.bounds.lo, problem.bounds.hi  # (1, n) shared or (N, n): they broadcast
+    bmax = np.where(np.isfinite(hi), hi, lo).max(axis=1)
     slack = (1e-12 * np.maximum(np.abs(problem.force).max(axis=1), bmax))[:, None]
-    inside = np.all((raw >= problem.t_min - slack) & (raw <= problem.t_max + slack), axis=1)
+    inside = ((raw >= lo - slack) & (raw <= hi + slack)).all(axis=1)
     status = np.where(inside, FEASIBLE, BOUNDS_EXCEEDED).astype(np.int8)
     status[~rank2] = OUTSIDE
-    T = np.clip(raw, problem.t_min, problem.t_max)  # only rounding-level moves on feasible rows
+    T = np.clip(raw, lo, hi)  # only rounding-level moves on feasible rows
     obj = np.einsum("pj,pj->p", T, T)
     return MethodOutput(T, status, obj, "numpy", {"raw_tensions": raw}, objective_power=2,
                         extras_power={"raw_tensions": 1})
