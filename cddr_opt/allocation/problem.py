@@ -108,6 +108,19 @@ class Bounds:
             object.__setattr__(self, "_full", cache)  # a cache of derived views, not a field
         return cache[1], cache[2]
 
+    def kernel_rows(self) -> tuple[FloatArray, FloatArray]:
+        """``(lo, hi)`` as C-contiguous writeable float64 copies, the compiled kernels' one type.
+
+        Made once per :class:`Bounds` (the rows are read-only, and a read-only array is another
+        compiled type); callers must not write to them.
+        """
+        rows = self.__dict__.get("_kernel_rows")
+        if rows is None:
+            rows = (np.array(self.lo, dtype=np.float64, order="C"),
+                    np.array(self.hi, dtype=np.float64, order="C"))
+            object.__setattr__(self, "_kernel_rows", rows)  # a cache, not a field
+        return rows
+
     def take(self, idx: NDArray[np.bool_] | NDArray[np.intp]) -> Bounds:
         """Return the bounds of the poses ``idx`` (a boolean mask or indices); shared rows stay."""
         if self.shared:
@@ -397,7 +410,8 @@ def _as_structure(S: ArrayLike) -> tuple[FloatArray, bool]:
 def _as_wrench(force: ArrayLike, N: int, m: int, name: str = "force") -> FloatArray:
     F = _float_array(force, name)
     if F.shape == (m,) or F.shape == (1, m):
-        return np.broadcast_to(F.reshape(1, m), (N, m))
+        F = F.reshape(1, m)
+        return F if N == 1 else np.broadcast_to(F, (N, m))
     if F.shape == (N, m):
         return F
     raise ValueError(f"{name} must have shape ({m},) or ({N}, {m}), got {F.shape}")
@@ -505,7 +519,7 @@ def build_problem(
             raise SingularPoseError(geom_msg)
         raise ValueError(geom_msg)
     if not fin.all():
-        if not per_pose or F.strides[0] == 0:
+        if not per_pose or N == 1 or F.strides[0] == 0:  # a shared wrench: not one pose's fault
             raise ValueError("force must be finite, got NaN or infinity")
         valid = valid & fin
     bounds, bvalid = make_bounds(t_min, t_max, N, n, per_pose)

@@ -208,10 +208,9 @@ def verify_tensions(
         raise ValueError(f"tensions must have shape ({N}, {n}), got {T.shape}")
     res, viol = np.empty(N), np.empty(N)
     ok = np.empty(N, dtype=bool)
-    b = problem.bounds
+    lo, hi = problem.bounds.kernel_rows()
     with np.errstate(invalid="ignore", over="ignore"):  # NaN/inf rows fail the test
-        verify_range(_c(problem.S), _c(problem.force), _c(b.lo), _c(b.hi), _c(T), float(tol),
-                     res, viol, ok)
+        verify_range(_c(problem.S), _c(problem.force), lo, hi, _c(T), float(tol), res, viol, ok)
     return res, viol, ok
 
 
