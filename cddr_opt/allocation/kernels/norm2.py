@@ -90,7 +90,6 @@ and moment rows [m]; ``lambda`` in [N/N] (the objective's gradient with respect 
 from __future__ import annotations
 
 import functools
-import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
 
@@ -100,6 +99,7 @@ from numpy.typing import ArrayLike
 
 from ..status import FAILED, INFEASIBLE, OPTIMAL
 from ._linalg import ldl_factor, ldl_solve
+from ._threads import n_threads as _n_threads
 from .result import KernelResult
 
 __all__ = ["DEFAULT_MAX_ITER", "DEFAULT_TOL", "MAX_M", "solve_norm2", "warm"]
@@ -946,18 +946,6 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
 # ============================================================================ threads
 _POOL: ThreadPoolExecutor | None = None
 _POOL_LOCK = threading.Lock()
-
-
-@functools.lru_cache(maxsize=1)
-def _n_threads() -> int:
-    """Threads to use: the CPUs this process may run on, at most ``NUMBA_NUM_THREADS``."""
-    try:
-        cpus = len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not Linux
-        cpus = os.cpu_count() or 1
-    from numba import config
-
-    return max(1, min(cpus, int(getattr(config, "NUMBA_NUM_THREADS", cpus))))
 
 
 def _run(N: int, args: tuple) -> None:

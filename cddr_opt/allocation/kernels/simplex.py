@@ -49,7 +49,6 @@ loops).
 from __future__ import annotations
 
 import itertools
-import os
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 
@@ -58,6 +57,7 @@ from numba import njit
 from numpy.typing import ArrayLike
 
 from ..status import INFEASIBLE, OPTIMAL
+from ._threads import n_threads
 from .result import KernelResult
 
 __all__ = [
@@ -781,7 +781,7 @@ def run_blocks(kernel: Callable[..., None], args: tuple, outs: tuple, N: int) ->
     per kernel on the development machine for no speed gain; small batches (under
     :data:`PARALLEL_MIN` poses) run on the calling thread without any launch cost.
     """
-    workers = os.cpu_count() or 1
+    workers = n_threads()
     if N < PARALLEL_MIN or workers == 1:
         if N:
             kernel(*args, 0, N, *outs)
