@@ -19,9 +19,7 @@ checked at ``verify_tol`` of the problem's scale before anything is called feasi
 
 from __future__ import annotations
 
-import threading
 import time
-from collections.abc import Callable, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -252,39 +250,14 @@ def _scatter(out: MethodOutput, valid: np.ndarray) -> MethodOutput:
 _ROBOTS: dict[int, tuple] = {}
 #: Bounds ``(2, 1, n)`` of scalar ``(t_min, t_max, n)``, shared by calls (never written).
 _BOUND_ROWS: dict[tuple[float, float, int], np.ndarray] = {}
-_POSE_TYPES = (list, tuple, np.ndarray)
 _SCALARS = (float, int)
-#: Per thread: the single-pose inputs ``(1, dof)``, ``(1, m)`` and ``info`` ``(6, 1)``.
-_LOCAL = threading.local()
 #: Whether a status code means verified tensions (``Status.feasible``), by code.
 _FEASIBLE = tuple(s.feasible for s in STATUSES)
 #: A single pose's ``extras["iterations"]`` by count: one read-only ``(1,)`` array each.
 _ITERATIONS: dict[int, np.ndarray] = {}
-
-
-def _set2(a: np.ndarray, v: Sequence[float]) -> None:
-    a[0], a[1] = v
-
-
-def _set3(a: np.ndarray, v: Sequence[float]) -> None:
-    a[0], a[1], a[2] = v
-
-
-def _set6(a: np.ndarray, v: Sequence[float]) -> None:
-    a[0], a[1], a[2], a[3], a[4], a[5] = v
-
-
-def _set_any(a: np.ndarray, v: Sequence[float]) -> None:
-    a[:] = v
-
-
-def _setter(k: int) -> Callable[[np.ndarray, Sequence[float]], None]:
-    """Return how to write ``k`` numbers into a 1-D array (ValueError/TypeError on bad input).
-
-    Item by item for the motion patterns' widths: ~0.1 us against ~0.4 us for NumPy's
-    sequence conversion of a slice assignment, a tenth of a single pose's call.
-    """
-    return {2: _set2, 3: _set3, 6: _set6}.get(k, _set_any)
+#: Single-pose plans by ``(id(robot), method, t_min, t_max)`` (see :func:`_plan`).
+_PLANS: dict[tuple, tuple] = {}
+_F8 = np.dtype(np.float64)
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -324,6 +297,52 @@ def _robot_entry(robot: CableRobot) -> tuple | None:
     return entry
 
 
+def _plan(robot: CableRobot, method: str, t_min: ArrayLike | None,
+          t_max: ArrayLike | None) -> tuple | None:
+    """Return what one pose of ``robot`` needs besides ``q`` and ``w``, or None (general path).
+
+    ``(robot, driver, packed robot, bounds (2, 1, n), m tag, m, n, dof, is_qp)``; the bounds
+    are the robot's limits, or the caller's scalars or ``(n,)`` rows.
+    """
+    if method != "qp" and method != "lp":
+        return None
+    entry = _robot_entry(robot)
+    if entry is None:
+        return None
+    _, rob, bnd, mt, m, n, dof, drive_qp, drive_lp = entry
+    if t_min is not None or t_max is not None:
+        bnd = _bound_rows(bnd, t_min, t_max, n)
+        if bnd is None:
+            return None
+    qp = method == "qp"
+    return (robot, drive_qp if qp else drive_lp, rob, bnd, mt, m, n, dof, qp)
+
+
+def _row(v: ArrayLike, k: int) -> np.ndarray | None:
+    """Return one pose's ``k`` numbers as a ``(1, k)`` C float64 array, or None.
+
+    A C-contiguous, writeable float64 vector is used in place (a view: the driver only reads
+    it); other arrays, lists and tuples are converted. None for anything that is not ``k``
+    numbers in one dimension (the general path then gives its message).
+    """
+    if type(v) is np.ndarray:
+        if v.ndim != 1 or v.shape[0] != k:
+            return None
+        if v.dtype is _F8:
+            f = v.flags
+            if f.c_contiguous and f.writeable:
+                return v[None]
+    elif type(v) is not list and type(v) is not tuple:
+        return None
+    elif len(v) != k:
+        return None
+    try:
+        a = np.array(v, dtype=np.float64)
+    except (TypeError, ValueError):
+        return None
+    return a[None] if a.ndim == 1 else None
+
+
 def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, method: str,
               t_min: ArrayLike | None, t_max: ArrayLike | None) -> Allocation | None:
     """Allocate one pose in one compiled call (:mod:`.kernels.pose`), or None.
@@ -334,62 +353,44 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
     messages) for anything else, for invalid input, and for a pose the kernel could not
     certify (the general path's retry backend decides). The driver is the batch path's own
     (:func:`_robot_batch` runs it on blocks of poses), so the answer is bit-identical to the
-    pose's row in a batch.
+    pose's row in a batch. What does not depend on the pose (the packed robot, the bounds'
+    rows, the driver) is looked up once per ``(robot, method, t_min, t_max)`` (:func:`_plan`).
     """
-    if method != "qp" and method != "lp":
-        return None
-    tq, tw = type(q), type(w)
-    if tq not in _POSE_TYPES or tw not in _POSE_TYPES:
-        return None
-    entry = _robot_entry(robot)
-    if entry is None:
-        return None
-    _, rob, bnd, mt, m, n, dof, drive_qp, drive_lp = entry
-    # one pose and one wrench (no leading axis of length 1: that is a batch of one)
-    if (getattr(q, "ndim", 1) != 1 or getattr(w, "ndim", 1) != 1
-            or len(q) != dof or len(w) != m):  # type: ignore[arg-type]
-        return None
     try:
-        bufs = _LOCAL.buffers
-    except AttributeError:
-        bufs = _LOCAL.buffers = {}
-    key = 8 * dof + m
-    buf = bufs.get(key)
-    if buf is None:
-        X, F = np.empty((1, dof)), np.empty((1, m))
-        buf = bufs[key] = (X, F, np.empty((6, 1)), X[0], F[0], _setter(dof), _setter(m))
-    X, F, info, x1, f1, set_q, set_w = buf  # this thread's inputs (the driver releases the GIL)
-    try:  # arrays by NumPy's copy, sequences item by item (_setter)
-        if tq is np.ndarray:
-            x1[:] = q
-        else:
-            set_q(x1, q)
-        if tw is np.ndarray:
-            f1[:] = w
-        else:
-            set_w(f1, w)
-    except (TypeError, ValueError):
-        return None
-    if t_min is not None or t_max is not None:
-        bnd = _bound_rows(bnd, t_min, t_max, n)
-        if bnd is None:
+        key = (id(robot), method, t_min, t_max)
+        plan = _PLANS.get(key)
+        if plan is None or plan[0] is not robot:
+            plan = _plan(robot, method, t_min, t_max)
+            if plan is None:
+                return None
+            if len(_PLANS) >= 256:
+                _PLANS.clear()
+            _PLANS[key] = plan
+    except TypeError:  # array bounds (not hashable): looked up on every call
+        plan = _plan(robot, method, t_min, t_max)
+        if plan is None:
             return None
+    _, drive, rob, bnd, mt, m, n, dof, qp = plan
+    X = _row(q, dof)  # type: ignore[arg-type]
+    F = _row(w, m)  # type: ignore[arg-type]
+    if X is None or F is None:
+        return None
     T = np.empty((1, n))
     D = np.empty((1, m))
+    info = np.empty((6, 1))
     start = time.perf_counter()
-    if method == "qp":
-        drive_qp(rob, X, F, bnd, 0, 1, T, D, info, mt)
+    if qp:
+        drive(rob, X, F, bnd, 0, 1, T, D, info, mt)
     else:
-        drive_lp(rob, X, F, bnd, 0, 1, T, D, info)
+        drive(rob, X, F, bnd, 0, 1, T, D, info)
     elapsed = time.perf_counter() - start
     st, obj, res, viol, its, flag = info.ravel().tolist()
     if flag != 0.0:
         return None
-    if method == "qp":
-        it = int(its)
-        it_arr = _ITERATIONS.get(it)
+    if qp:
+        it_arr = _ITERATIONS.get(its)  # type: ignore[call-overload]
         if it_arr is None:
-            it_arr = _ITERATIONS[it] = _readonly(np.array([it], dtype=np.int64))
+            it_arr = _ITERATIONS[int(its)] = _readonly(np.array([its], dtype=np.int64))
         extras: dict = {"dual": D, "iterations": it_arr, "retried": 0}
     else:
         extras = {"dual": D, "retried": 0}

@@ -35,9 +35,10 @@ kernels cached, ``drive_qp`` at one ``m`` still costs about as much CPU time as 
 own first compile). Measured in a fresh cache on the shared 2-core machine (load
 average about 3, CPU time): the first ``allocate(robot, q, w, "qp")`` at ``m = 2`` costs
 about 22-25 s (numba's compile events: the kernel ``_solve_range`` about 13.5 s, of which
-the Goldfarb-Idnani fallback ``_dual_active_set`` 3.8 s; :func:`_prepare` 6.5 s, of which the
-four geometry routines 1.5 s; :func:`_back` 1.9 s; the driver itself 3.5 s), the first
-``"lp"`` about 14 s more (``_linear_range`` about 11.5 s; :func:`_prepare` is shared, as
+the Goldfarb-Idnani fallback ``_dual_active_set`` 3.8 s; :func:`_scratch` and
+:func:`_front` with the four geometry routines about 5 s; :func:`_back` 1.9 s;
+the driver itself 3.5 s), the first
+``"lp"`` about 14 s more (``_linear_range`` about 11.5 s; the front is shared, as
 both drivers pass ``m`` as a run-time integer); batches then compile nothing more (they run
 the same drivers; before, with the single-pose drivers passing literal integers, the kernels
 were compiled twice, ``Literal[int]`` and ``int64``, and a first batch cost 10 s more).
@@ -173,46 +174,22 @@ def verify_range(S, F, lo, hi, T, tol, res, viol, ok):  # pragma: no cover - com
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _scratch(k, m, n, d, dof):  # pragma: no cover - compiled
-    """Return one chunk's scratch (``k`` poses): one allocation carved into C arrays.
+    """Return one chunk's scratch (``k`` poses) as C arrays.
 
-    (One block rather than twenty arrays: each allocation costs ~30-50 ns, which is a tenth
-    of a single pose's compiled call.)
+    (Plain allocations, about 20 ns each: carving one block into views cost as much at run
+    time, with three times the compile time.)
     """
-    size = k * (dof + 3 * n + d * n + m * n + 4 * m + 5) + 2 * n + (k + 7) // 8 * 2
-    ar = np.empty(size)
-    o = 0
-    Xc = ar[o:o + k * dof].reshape((k, dof))
-    o += k * dof
-    U = ar[o:o + k * d * n].reshape((k, d, n))
-    o += k * d * n
-    S = ar[o:o + k * m * n].reshape((k, m, n))
-    o += k * m * n
-    rows_n = ar[o:o + 3 * k * n].reshape((3, k, n))
-    o += 3 * k * n
-    rows_m = ar[o:o + 4 * k * m].reshape((4, k, m))
-    o += 4 * k * m
-    rows_1 = ar[o:o + 3 * k].reshape((3, k))
-    o += 3 * k
+    rows_n = np.empty((3, k, n))
+    rows_m = np.empty((4, k, m))
+    rows_1 = np.empty((3, k))
     L, lo, hi = rows_n[0], rows_n[1], rows_n[2]
     Fo, fu, lam, fk = rows_m[0], rows_m[1], rows_m[2], rows_m[3]
     sv, ob, ce = rows_1[0], rows_1[1], rows_1[2]
-    idx = ar[o:o + k].view(np.int64)
-    o += k
-    its = ar[o:o + k].view(np.int64)
-    o += k
-    b8 = (k + 7) // 8
-    st = ar[o:o + b8].view(np.int8)[:k]
-    o += b8
-    valid = ar[o:o + b8].view(np.bool_)[:k]
-    o += b8
-    wt = ar[o:o + n].reshape((1, n))
-    o += n
-    ref = ar[o:o + n].reshape((1, n))
-    for j in range(n):
-        wt[0, j] = 1.0
-        ref[0, j] = 0.0
-    d0 = ar[0:0].reshape((0, m))
-    return Xc, L, U, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, ref, d0, idx, its, st, valid
+    wt = np.ones((1, n))
+    ref = np.zeros((1, n))
+    return (np.empty((k, dof)), L, np.empty((k, d, n)), np.empty((k, m, n)), lo, hi, Fo, fu, lam,
+            fk, sv, ob, ce, wt, ref, np.empty((0, m)), np.empty(k, dtype=np.int64),
+            np.empty(k, dtype=np.int64), np.empty(k, dtype=np.int8), np.empty(k, dtype=np.bool_))
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -290,24 +267,6 @@ def _front(rob, X, F, bnd, c0, Xc, L, U, S, lo, hi, Fo, fu, sv, idx,
         idx[kv] = i
         kv += 1
     return kv
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _prepare(rob, X, F, bnd, c0, c1, m):  # pragma: no cover - compiled
-    """Scratch and :func:`_front` of poses ``c0 <= p < c1``: the kernel's inputs and outputs.
-
-    Returns the number of valid poses, the chunk's size, then the arrays :func:`drive_qp`
-    passes on (the kernel writes its tensions over the cable lengths, not needed past the
-    check).
-    """
-    n = bnd.shape[2]
-    dof = X.shape[1]
-    d = 3 if rob[0] == 1.0 or rob[0] == 3.0 else 2
-    k = c1 - c0
-    (Xc, L, U, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, ref, d0, idx, its, st,
-     valid) = _scratch(k, m, n, d, dof)
-    kv = _front(rob, X, F, bnd, c0, Xc, L, U, S, lo, hi, Fo, fu, sv, idx, valid)
-    return kv, k, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, ref, d0, idx, its, st, L
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -401,14 +360,18 @@ def drive_qp(rob, X, F, bnd, p0, p1, T, D, info, mt):  # pragma: no cover - comp
         The kernel's tag of ``m`` (``m`` dimensions).
     """
     # integers as run-time values: a literal argument (``0``, a global, ``mt.ndim``) would
-    # make numba compile the callee again for ``Literal[int]`` argument types (``_prepare``
+    # make numba compile the callee again for ``Literal[int]`` argument types (``_front``
     # is shared with drive_lp this way)
     m = F.shape[1]
     zero = p0 - p0
     max_iter = zero + DEFAULT_MAX_ITER
+    n, dof = bnd.shape[2], X.shape[1]
+    d = 3 if rob[0] == 1.0 or rob[0] == 3.0 else 2
     for c0 in range(p0, p1, _CHUNK):
-        (kv, k, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, ref, d0, idx, its, st,
-         Tk) = _prepare(rob, X, F, bnd, c0, min(c0 + _CHUNK, p1), m)
+        k = min(c0 + _CHUNK, p1) - c0
+        (Xc, Tk, U, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, ref, d0, idx, its, st,
+         valid) = _scratch(k, m, n, d, dof)
+        kv = _front(rob, X, F, bnd, c0, Xc, Tk, U, S, lo, hi, Fo, fu, sv, idx, valid)
         _solve_range(zero, kv, S, fu, lo, hi, wt, ref, d0, QP_TOL, max_iter, Tk, st, ob, lam,
                      its, ce, fk, mt)
         _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 2, zero + 1, T,
@@ -425,9 +388,13 @@ def drive_lp(rob, X, F, bnd, p0, p1, T, D, info):  # pragma: no cover - compiled
     m = F.shape[1]
     max_piv = int(rob[3])
     zero = p0 - p0  # run-time integers (see drive_qp)
+    n, dof = bnd.shape[2], X.shape[1]
+    d = 3 if rob[0] == 1.0 or rob[0] == 3.0 else 2
     for c0 in range(p0, p1, _CHUNK):
-        (kv, k, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, _, _, idx, its, st,
-         Tk) = _prepare(rob, X, F, bnd, c0, min(c0 + _CHUNK, p1), m)
+        k = min(c0 + _CHUNK, p1) - c0
+        (Xc, Tk, U, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, _, _, idx, its, st,
+         valid) = _scratch(k, m, n, d, dof)
+        kv = _front(rob, X, F, bnd, c0, Xc, Tk, U, S, lo, hi, Fo, fu, sv, idx, valid)
         _linear_range(S, fu, lo, hi, wt, LP_TOL, max_piv, zero, kv, Tk, st, ob, lam, its, ce, fk)
         _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 1, zero, T, D,
               info)
