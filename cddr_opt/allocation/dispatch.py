@@ -371,32 +371,44 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
         if plan is None:
             return None
     _, drive, rob, bnd, mt, m, n, dof, qp = plan
-    X = _row(q, dof)  # type: ignore[arg-type]
-    F = _row(w, m)  # type: ignore[arg-type]
-    if X is None or F is None:
-        return None
-    T = np.empty((1, n))
-    D = np.empty((1, m))
-    info = np.empty((6, 1))
+    # the pose and the wrench: a C float64 vector in place (a (1, k) view: the driver only
+    # reads it), anything else through _row
+    if (type(q) is np.ndarray and q.dtype is _F8 and q.shape == (dof,)
+            and q.flags.c_contiguous and q.flags.writeable):
+        X = q[None]
+    else:
+        X = _row(q, dof)  # type: ignore[arg-type]
+        if X is None:
+            return None
+    if (type(w) is np.ndarray and w.dtype is _F8 and w.shape == (m,)
+            and w.flags.c_contiguous and w.flags.writeable):
+        F = w[None]
+    else:
+        F = _row(w, m)  # type: ignore[arg-type]
+        if F is None:
+            return None
+    c = n + m
+    out = np.empty((1, c + 6))  # tensions, multipliers, kernels.pose.INFO_FIELDS
     start = time.perf_counter()
     if qp:
-        drive(rob, X, F, bnd, 0, 1, T, D, info, mt)
+        drive(rob, X, F, bnd, 0, 1, out, mt)
     else:
-        drive(rob, X, F, bnd, 0, 1, T, D, info)
+        drive(rob, X, F, bnd, 0, 1, out)
     elapsed = time.perf_counter() - start
-    st, obj, res, viol, its, flag = info.ravel().tolist()
-    if flag != 0.0:
+    v = out.tolist()[0]
+    if v[c + 5] != 0.0:  # flag: invalid input, or the retry backend decides
         return None
     if qp:
-        it_arr = _ITERATIONS.get(its)  # type: ignore[call-overload]
+        it_arr = _ITERATIONS.get(v[c + 4])  # type: ignore[call-overload]
         if it_arr is None:
-            it_arr = _ITERATIONS[int(its)] = _readonly(np.array([its], dtype=np.int64))
-        extras: dict = {"dual": D, "iterations": it_arr, "retried": 0}
+            it = int(v[c + 4])
+            it_arr = _ITERATIONS[it] = _readonly(np.array([it], dtype=np.int64))
+        extras: dict = {"dual": out[:, n:c], "iterations": it_arr, "retried": 0}
     else:
-        extras = {"dual": D, "retried": 0}
-    code = int(st)
-    return Allocation.one_pose(T[0], _FEASIBLE[code], STATUSES[code], obj, res, viol, method,
-                               "batch", elapsed, extras)
+        extras = {"dual": out[:, n:c], "retried": 0}
+    code = int(v[c])
+    return Allocation.one_pose(out[0, :n], _FEASIBLE[code], STATUSES[code], v[c + 1], v[c + 2],
+                               v[c + 3], method, "batch", elapsed, extras)
 
 
 def _bound_rows(default: np.ndarray, t_min: ArrayLike | None, t_max: ArrayLike | None,

@@ -270,10 +270,14 @@ def _front(rob, X, F, bnd, c0, Xc, L, U, S, lo, hi, Fo, fu, sv, idx,
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, obj_power, dual_power, T,
-          D, info):  # pragma: no cover - compiled
-    """Scale the chunk's answers back, verify them (:func:`verify_pose`), write the outputs."""
+def _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, obj_power, dual_power,
+          out):  # pragma: no cover - compiled
+    """Scale the chunk's answers back, verify them (:func:`verify_pose`), write ``out``.
+
+    ``out`` row ``p``: tensions (``n``), multipliers (``m``), then :data:`INFO_FIELDS`.
+    """
     m, n = S.shape[1], S.shape[2]
+    c = n + m  # the first info column
     vtol = rob[2]
     shared = bnd.shape[1] == 1
     lo_o = bnd[0]
@@ -282,22 +286,20 @@ def _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, obj_power, 
     for i in range(k):
         p = c0 + i
         if v == kv or idx[v] != i:  # invalid input
-            for j in range(n):
-                T[p, j] = np.nan
-            for a in range(m):
-                D[p, a] = np.nan
-            info[0, p] = INVALID
-            info[1, p] = np.nan
-            info[2, p] = np.nan
-            info[3, p] = np.nan
-            info[4, p] = 0.0
-            info[5, p] = FLAG_INVALID
+            for j in range(c):
+                out[p, j] = np.nan
+            out[p, c] = INVALID
+            out[p, c + 1] = np.nan
+            out[p, c + 2] = np.nan
+            out[p, c + 3] = np.nan
+            out[p, c + 4] = 0.0
+            out[p, c + 5] = FLAG_INVALID
             continue
         s = sv[v]
         sd = s if dual_power == 1 else 1.0
         for a in range(m):
-            D[p, a] = lam[v, a] * sd
-        info[4, p] = its[v]
+            out[p, n + a] = lam[v, a] * sd
+        out[p, c + 4] = its[v]
         code = st[v]
         feas = False
         res = viol = np.nan
@@ -315,23 +317,23 @@ def _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, obj_power, 
             feas = claimed and ok
         if feas:
             for j in range(n):
-                T[p, j] = Tk[v, j]
-            info[1, p] = ob[v] * (s * s if obj_power == 2 else s)
-            info[2, p] = res
-            info[3, p] = viol
+                out[p, j] = Tk[v, j]
+            out[p, c + 1] = ob[v] * (s * s if obj_power == 2 else s)
+            out[p, c + 2] = res
+            out[p, c + 3] = viol
         else:
             for j in range(n):
-                T[p, j] = np.nan
-            info[1, p] = np.nan
-            info[2, p] = np.nan
-            info[3, p] = np.nan
-        info[0, p] = code
-        info[5, p] = flag
+                out[p, j] = np.nan
+            out[p, c + 1] = np.nan
+            out[p, c + 2] = np.nan
+            out[p, c + 3] = np.nan
+        out[p, c] = code
+        out[p, c + 5] = flag
         v += 1
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def drive_qp(rob, X, F, bnd, p0, p1, T, D, info, mt):  # pragma: no cover - compiled
+def drive_qp(rob, X, F, bnd, p0, p1, out, mt):  # pragma: no cover - compiled
     """Solve poses ``p0 <= p < p1`` of a robot's ``qp`` (unit weights, ``t_ref = 0``).
 
     From the pose to the verified answer: geometry, input check, unit scale, the kernel's own
@@ -349,13 +351,10 @@ def drive_qp(rob, X, F, bnd, p0, p1, T, D, info, mt):  # pragma: no cover - comp
         ``t_min`` and ``t_max`` rows [N], ``B = 1`` (shared) or ``N``.
     p0, p1 : int
         The poses to solve.
-    T : ndarray ``(N, n)``
-        Written: verified tensions [N] (NaN elsewhere).
-    D : ndarray ``(N, m)``
-        Written: the multipliers of ``S t = w`` (at the problem's scale).
-    info : ndarray ``(6, N)``
-        Written: :data:`INFO_FIELDS` (status code, objective [N^2], residual [N], bound
-        violation [N], iterations, flag).
+    out : ndarray ``(N, n + m + 6)``
+        Written, a row a pose: the verified tensions [N] (NaN where none), the multipliers
+        of ``S t = w`` (at the problem's scale), then :data:`INFO_FIELDS` (status code,
+        objective [N^2], residual [N], bound violation [N], iterations, flag).
     mt : ndarray
         The kernel's tag of ``m`` (``m`` dimensions).
     """
@@ -374,12 +373,12 @@ def drive_qp(rob, X, F, bnd, p0, p1, T, D, info, mt):  # pragma: no cover - comp
         kv = _front(rob, X, F, bnd, c0, Xc, Tk, U, S, lo, hi, Fo, fu, sv, idx, valid)
         _solve_range(zero, kv, S, fu, lo, hi, wt, ref, d0, QP_TOL, max_iter, Tk, st, ob, lam,
                      its, ce, fk, mt)
-        _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 2, zero + 1, T,
-              D, info)
+        _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 2, zero + 1,
+              out)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def drive_lp(rob, X, F, bnd, p0, p1, T, D, info):  # pragma: no cover - compiled
+def drive_lp(rob, X, F, bnd, p0, p1, out):  # pragma: no cover - compiled
     """Solve poses ``p0 <= p < p1`` of a robot's ``lp`` (minimum 1-norm).
 
     As :func:`drive_qp` with :func:`.linear._linear_range` (compiled once for every ``m``:
@@ -396,8 +395,7 @@ def drive_lp(rob, X, F, bnd, p0, p1, T, D, info):  # pragma: no cover - compiled
          valid) = _scratch(k, m, n, d, dof)
         kv = _front(rob, X, F, bnd, c0, Xc, Tk, U, S, lo, hi, Fo, fu, sv, idx, valid)
         _linear_range(S, fu, lo, hi, wt, LP_TOL, max_piv, zero, kv, Tk, st, ob, lam, its, ce, fk)
-        _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 1, zero, T, D,
-              info)
+        _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 1, zero, out)
 
 
 def pack_robot(code: int, anchors: np.ndarray, attachments: np.ndarray, tiny: float,
@@ -449,14 +447,12 @@ def run_driver(method: str, rob: np.ndarray, X: np.ndarray, F: np.ndarray, bnd: 
         Tensions ``(N, n)`` [N], multipliers ``(N, m)`` and :data:`INFO_FIELDS` ``(6, N)``.
     """
     N, n = X.shape[0], bnd.shape[2]
-    T = np.empty((N, n))
-    D = np.empty((N, m))
-    info = np.empty((6, N))
+    out = np.empty((N, n + m + len(INFO_FIELDS)))
     if method == "qp":
-        run_blocks(drive_qp, (rob, X, F, bnd), (T, D, info, _M_TAGS[m]), N)
+        run_blocks(drive_qp, (rob, X, F, bnd), (out, _M_TAGS[m]), N)
     else:
-        run_blocks(drive_lp, (rob, X, F, bnd), (T, D, info), N)
-    return T, D, info
+        run_blocks(drive_lp, (rob, X, F, bnd), (out,), N)
+    return out[:, :n].copy(), out[:, n:n + m].copy(), np.ascontiguousarray(out[:, n + m:].T)
 
 
 def warm(m: int | None = None) -> None:
