@@ -371,21 +371,16 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
         if plan is None:
             return None
     _, drive, rob, bnd, mt, m, n, dof, qp = plan
-    # the pose and the wrench: a C float64 vector in place (a (1, k) view: the driver only
-    # reads it), anything else through _row
-    if (type(q) is np.ndarray and q.dtype is _F8 and q.shape == (dof,)
-            and q.flags.c_contiguous and q.flags.writeable):
-        X = q[None]
+    # the pose and the wrench: C float64 vectors in place ((1, k) views: the driver only
+    # reads them), anything else through _row
+    if (type(q) is np.ndarray and type(w) is np.ndarray and q.dtype is _F8
+            and w.dtype is _F8 and q.shape == (dof,) and w.shape == (m,)
+            and q.flags.c_contiguous and w.flags.c_contiguous and q.flags.writeable
+            and w.flags.writeable):
+        X, F = q[None], w[None]
     else:
-        X = _row(q, dof)  # type: ignore[arg-type]
-        if X is None:
-            return None
-    if (type(w) is np.ndarray and w.dtype is _F8 and w.shape == (m,)
-            and w.flags.c_contiguous and w.flags.writeable):
-        F = w[None]
-    else:
-        F = _row(w, m)  # type: ignore[arg-type]
-        if F is None:
+        X, F = _row(q, dof), _row(w, m)  # type: ignore[arg-type]
+        if X is None or F is None:
             return None
     c = n + m
     out = np.empty((1, c + 6))  # tensions, multipliers, kernels.pose.INFO_FIELDS
