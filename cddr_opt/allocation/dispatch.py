@@ -272,7 +272,7 @@ def _robot_entry(robot: CableRobot) -> tuple | None:
     if entry is not None and entry[0] is robot:
         return entry
     from .kernels.feasibility import max_pivots
-    from .kernels.pose import MOTION_CODES, drive_lp, drive_qp, pack_robot
+    from .kernels.pose import GEOMETRY_TAGS, MOTION_CODES, drive_lp, drive_qp, pack_robot
     from .kernels.simplex import MAX_CABLES
 
     m, n = robot.dof, robot.n_cables
@@ -290,7 +290,8 @@ def _robot_entry(robot: CableRobot) -> tuple | None:
                      GEOMETRY_RTOL * geometry_scale(robot), DEFAULT_VERIFY_TOL, max_pivots(m, n))
     from .kernels.norm2 import _M_TAGS
 
-    entry = (robot, rob, bnd, _M_TAGS[m], m, n, robot.dof, drive_qp, drive_lp)
+    entry = (robot, rob, bnd, _M_TAGS[m], m, n, robot.dof, drive_qp, drive_lp,
+             GEOMETRY_TAGS[MOTION_CODES[robot.motion]])
     if len(_ROBOTS) >= 64:
         _ROBOTS.clear()
     _ROBOTS[key] = entry
@@ -301,21 +302,21 @@ def _plan(robot: CableRobot, method: str, t_min: ArrayLike | None,
           t_max: ArrayLike | None) -> tuple | None:
     """Return what one pose of ``robot`` needs besides ``q`` and ``w``, or None (general path).
 
-    ``(robot, driver, packed robot, bounds (2, 1, n), m tag, m, n, dof, is_qp)``; the bounds
-    are the robot's limits, or the caller's scalars or ``(n,)`` rows.
+    ``(robot, driver, packed robot, geometry tag, bounds (2, 1, n), m tag, m, n, dof,
+    is_qp)``; the bounds are the robot's limits, or the caller's scalars or ``(n,)`` rows.
     """
     if method != "qp" and method != "lp":
         return None
     entry = _robot_entry(robot)
     if entry is None:
         return None
-    _, rob, bnd, mt, m, n, dof, drive_qp, drive_lp = entry
+    _, rob, bnd, mt, m, n, dof, drive_qp, drive_lp, gt = entry
     if t_min is not None or t_max is not None:
         bnd = _bound_rows(bnd, t_min, t_max, n)
         if bnd is None:
             return None
     qp = method == "qp"
-    return (robot, drive_qp if qp else drive_lp, rob, bnd, mt, m, n, dof, qp)
+    return (robot, drive_qp if qp else drive_lp, rob, gt, bnd, mt, m, n, dof, qp)
 
 
 def _row(v: ArrayLike, k: int) -> np.ndarray | None:
@@ -370,7 +371,7 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
         plan = _plan(robot, method, t_min, t_max)
         if plan is None:
             return None
-    _, drive, rob, bnd, mt, m, n, dof, qp = plan
+    _, drive, rob, gt, bnd, mt, m, n, dof, qp = plan
     # the pose and the wrench: C float64 vectors in place ((1, k) views: the driver only
     # reads them), anything else through _row
     if (type(q) is np.ndarray and type(w) is np.ndarray and q.dtype is _F8
@@ -386,9 +387,9 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
     out = np.empty((1, c + 6))  # tensions, multipliers, kernels.pose.INFO_FIELDS
     start = time.perf_counter()
     if qp:
-        drive(rob, X, F, bnd, 0, 1, out, mt)
+        drive(rob, gt, X, F, bnd, 0, 1, out, mt)
     else:
-        drive(rob, X, F, bnd, 0, 1, out)
+        drive(rob, gt, X, F, bnd, 0, 1, out)
     elapsed = time.perf_counter() - start
     v = out.tolist()[0]
     if v[c + 5] != 0.0:  # flag: invalid input, or the retry backend decides
@@ -457,7 +458,7 @@ def _robot_batch(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, me
     entry = _robot_entry(robot)
     if entry is None:
         return None
-    _, rob, bnd, _, m, n, dof, _, _ = entry
+    _, rob, bnd, _, m, n, dof, _, _, _ = entry
     try:
         X = np.asarray(q, dtype=np.float64)
         F = np.asarray(w, dtype=np.float64)

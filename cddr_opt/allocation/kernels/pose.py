@@ -78,6 +78,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.extending import overload
 
 from ...geometry import _planar_body, _point2, _point3, _spatial_body
 from ..status import FAILED, FEASIBLE, INVALID, OPTIMAL, UNVERIFIED
@@ -87,8 +88,8 @@ from .norm2 import DEFAULT_TOL as QP_TOL
 from .simplex import DEFAULT_TOL as LP_TOL
 from .simplex import run_blocks
 
-__all__ = ["INFO_FIELDS", "MOTION_CODES", "ROBOT_HEADER", "drive_lp", "drive_qp", "pack_robot",
-           "run_driver", "verify_pose", "verify_range", "warm"]
+__all__ = ["GEOMETRY_TAGS", "INFO_FIELDS", "MOTION_CODES", "ROBOT_HEADER", "drive_lp", "drive_qp",
+           "pack_robot", "pattern_geometry", "run_driver", "verify_pose", "verify_range", "warm"]
 
 #: Motion pattern -> the driver's geometry code.
 MOTION_CODES = {"2T": 0, "3T": 1, "1R2T": 2, "3R3T": 3}
@@ -105,6 +106,50 @@ ROBOT_HEADER = 4
 _UNIT_LO, _UNIT_HI = 1e-3, 1e3
 #: Poses per chunk of a driver call (scratch allocated once a chunk).
 _CHUNK = 256
+
+
+#: Per motion code (:data:`MOTION_CODES`), a tag whose number of dimensions is the code + 1:
+#: the drivers take it, so numba compiles (and links) only the robot's own geometry routine
+#: (:func:`pattern_geometry`; the four together cost about 1.5 s of a first call).
+GEOMETRY_TAGS = tuple(np.zeros((1,) * (code + 1)) for code in range(4))
+_ROUTINES = (_point2, _point3, _planar_body, _spatial_body)
+
+
+def pattern_geometry(gt: np.ndarray, X: np.ndarray, A: np.ndarray, B: np.ndarray, tiny: float,
+                     L: np.ndarray, U: np.ndarray, S: np.ndarray, valid: np.ndarray) -> None:
+    """Cable lengths ``L``, unit vectors ``U``, structure matrices ``S`` of poses ``X``.
+
+    The routine of :mod:`cddr_opt.geometry` for the motion code ``gt.ndim - 1``, from Python
+    or (resolved while numba types the caller, by :func:`_pattern_geometry`) compiled code.
+
+    Parameters
+    ----------
+    gt : ndarray
+        :data:`GEOMETRY_TAGS` entry.
+    X : ndarray ``(k, dof)``
+        Poses [m, rad].
+    A, B : ndarray ``(n, d)``
+        Anchors and attachment points [m].
+    tiny : float
+        Cable length [m] at or below which a pose is invalid.
+    L, U, S, valid : ndarray
+        Written: lengths ``(k, n)`` [m], unit vectors ``(k, d, n)`` (bodies), structure
+        matrices ``(k, m, n)`` and whether each pose is valid ``(k,)``.
+    """
+    code = gt.ndim - 1
+    if code < 2:
+        _ROUTINES[code](X, A, tiny, L, S, valid)
+    else:
+        _ROUTINES[code](X, A, B, tiny, L, U, S, valid)
+
+
+@overload(pattern_geometry, jit_options={"nogil": True, "error_model": "numpy"})
+def _pattern_geometry(gt, X, A, B, tiny, L, U, S, valid):  # type: ignore[no-untyped-def]
+    """Compile :func:`pattern_geometry`: the tag's type picks the routine while typing."""
+    routine = _ROUTINES[gt.ndim - 1]
+    if gt.ndim <= 2:
+        return lambda gt, X, A, B, tiny, L, U, S, valid: routine(X, A, tiny, L, S, valid)
+    return lambda gt, X, A, B, tiny, L, U, S, valid: routine(X, A, B, tiny, L, U, S, valid)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -193,7 +238,7 @@ def _scratch(k, m, n, d, dof):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _front(rob, X, F, bnd, c0, Xc, L, U, S, lo, hi, Fo, fu, sv, idx,
+def _front(rob, gt, X, F, bnd, c0, Xc, L, U, S, lo, hi, Fo, fu, sv, idx,
            valid):  # pragma: no cover - compiled
     """Geometry, input check and unit scale of poses ``c0 .. c0 + k``; return how many are valid.
 
@@ -203,7 +248,6 @@ def _front(rob, X, F, bnd, c0, Xc, L, U, S, lo, hi, Fo, fu, sv, idx,
     """
     k, dof = Xc.shape
     m, n = S.shape[1], S.shape[2]
-    code = int(rob[0])
     tiny = rob[1]
     d = U.shape[1]
     A = rob[ROBOT_HEADER:ROBOT_HEADER + n * d].reshape((n, d))
@@ -211,14 +255,7 @@ def _front(rob, X, F, bnd, c0, Xc, L, U, S, lo, hi, Fo, fu, sv, idx,
     for i in range(k):
         for a in range(dof):
             Xc[i, a] = X[c0 + i, a]
-    if code == 0:
-        _point2(Xc, A, tiny, L, S, valid)
-    elif code == 1:
-        _point3(Xc, A, tiny, L, S, valid)
-    elif code == 2:
-        _planar_body(Xc, A, B, tiny, L, U, S, valid)
-    else:
-        _spatial_body(Xc, A, B, tiny, L, U, S, valid)
+    pattern_geometry(gt, Xc, A, B, tiny, L, U, S, valid)
     shared = bnd.shape[1] == 1
     one_f = F.shape[0] == 1
     kv = 0
@@ -282,7 +319,7 @@ def _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, obj_power, 
     shared = bnd.shape[1] == 1
     lo_o = bnd[0]
     hi_o = bnd[1]
-    v = 0
+    v = c0 - c0  # a run-time zero: a literal 0 would compile verify_pose a second time
     for i in range(k):
         p = c0 + i
         if v == kv or idx[v] != i:  # invalid input
@@ -333,7 +370,7 @@ def _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, obj_power, 
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def drive_qp(rob, X, F, bnd, p0, p1, out, mt):  # pragma: no cover - compiled
+def drive_qp(rob, gt, X, F, bnd, p0, p1, out, mt):  # pragma: no cover - compiled
     """Solve poses ``p0 <= p < p1`` of a robot's ``qp`` (unit weights, ``t_ref = 0``).
 
     From the pose to the verified answer: geometry, input check, unit scale, the kernel's own
@@ -343,6 +380,8 @@ def drive_qp(rob, X, F, bnd, p0, p1, out, mt):  # pragma: no cover - compiled
     ----------
     rob : ndarray
         The robot, packed by :func:`pack_robot`.
+    gt : ndarray
+        :data:`GEOMETRY_TAGS` of the robot's motion pattern.
     X : ndarray ``(N, dof)``
         Poses [m, rad].
     F : ndarray ``(N, m)`` or ``(1, m)``
@@ -370,7 +409,7 @@ def drive_qp(rob, X, F, bnd, p0, p1, out, mt):  # pragma: no cover - compiled
         k = min(c0 + _CHUNK, p1) - c0
         (Xc, Tk, U, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, ref, d0, idx, its, st,
          valid) = _scratch(k, m, n, d, dof)
-        kv = _front(rob, X, F, bnd, c0, Xc, Tk, U, S, lo, hi, Fo, fu, sv, idx, valid)
+        kv = _front(rob, gt, X, F, bnd, c0, Xc, Tk, U, S, lo, hi, Fo, fu, sv, idx, valid)
         _solve_range(zero, kv, S, fu, lo, hi, wt, ref, d0, QP_TOL, max_iter, Tk, st, ob, lam,
                      its, ce, fk, mt)
         _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 2, zero + 1,
@@ -378,7 +417,7 @@ def drive_qp(rob, X, F, bnd, p0, p1, out, mt):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def drive_lp(rob, X, F, bnd, p0, p1, out):  # pragma: no cover - compiled
+def drive_lp(rob, gt, X, F, bnd, p0, p1, out):  # pragma: no cover - compiled
     """Solve poses ``p0 <= p < p1`` of a robot's ``lp`` (minimum 1-norm).
 
     As :func:`drive_qp` with :func:`.linear._linear_range` (compiled once for every ``m``:
@@ -393,7 +432,7 @@ def drive_lp(rob, X, F, bnd, p0, p1, out):  # pragma: no cover - compiled
         k = min(c0 + _CHUNK, p1) - c0
         (Xc, Tk, U, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, _, _, idx, its, st,
          valid) = _scratch(k, m, n, d, dof)
-        kv = _front(rob, X, F, bnd, c0, Xc, Tk, U, S, lo, hi, Fo, fu, sv, idx, valid)
+        kv = _front(rob, gt, X, F, bnd, c0, Xc, Tk, U, S, lo, hi, Fo, fu, sv, idx, valid)
         _linear_range(S, fu, lo, hi, wt, LP_TOL, max_piv, zero, kv, Tk, st, ob, lam, its, ce, fk)
         _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 1, zero, out)
 
@@ -449,31 +488,33 @@ def run_driver(method: str, rob: np.ndarray, X: np.ndarray, F: np.ndarray, bnd: 
     N, n = X.shape[0], bnd.shape[2]
     out = np.empty((N, n + m + len(INFO_FIELDS)))
     if method == "qp":
-        run_blocks(drive_qp, (rob, X, F, bnd), (out, _M_TAGS[m]), N)
+        run_blocks(drive_qp, (rob, GEOMETRY_TAGS[int(rob[0])], X, F, bnd), (out, _M_TAGS[m]), N)
     else:
-        run_blocks(drive_lp, (rob, X, F, bnd), (out,), N)
+        run_blocks(drive_lp, (rob, GEOMETRY_TAGS[int(rob[0])], X, F, bnd), (out,), N)
     return out[:, :n].copy(), out[:, n:n + m].copy(), np.ascontiguousarray(out[:, n + m:].T)
 
 
 def warm(m: int | None = None) -> None:
     """Compile (or load from the cache) the drivers for ``m`` (2, 3, 6; all if None).
 
+    Each motion pattern of that wrench dimension gets its drivers (:data:`GEOMETRY_TAGS`).
+
     Parameters
     ----------
     m : int, optional
         Wrench dimension of the robots to serve (2T: 2, 3T and 1R2T: 3, 3R3T: 6).
     """
-    cases = {2: (0, 2, 2), 3: (1, 3, 3), 6: (3, 3, 6)}
-    for k in ((2, 3, 6) if m is None else (m,)):
-        if k not in cases:
-            continue  # no motion pattern has this wrench dimension
-        code, d, dof = cases[k]
+    dims = {"2T": (2, 2), "3T": (3, 3), "1R2T": (3, 2), "3R3T": (6, 3)}  # m, d
+    for motion, code in MOTION_CODES.items():
+        k, d = dims[motion]
+        if m is not None and k != m:
+            continue
         n = k + 2
         A = np.zeros((n, d))
         A[:, 0] = np.cos(np.arange(n))
         A[:, 1] = np.sin(np.arange(n))
         rob = pack_robot(code, A, np.zeros((n, d)), 1e-12, 1e-9, 50 * (k + n) + 100)
-        X = np.zeros((1, dof))
+        X = np.zeros((1, k))  # dof = m for every pattern
         F = np.zeros((1, k))
         bnd = np.zeros((2, 1, n))
         bnd[1] = 1.0
