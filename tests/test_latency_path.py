@@ -341,3 +341,19 @@ def test_one_pose_from_many_threads(method):
     for i, T in enumerate(results):
         np.testing.assert_array_equal(T, np.broadcast_to(batch.tensions[i], T.shape))
     assert (batch.status == "optimal").any()
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_pattern_geometry_is_the_robots_structure_matrix(name):
+    """The drivers' geometry (chosen by the pattern's tag) from Python equals the robot's own."""
+    from cddr_opt.allocation.kernels.pose import GEOMETRY_TAGS, MOTION_CODES, pattern_geometry
+
+    robot = _robot(name)
+    Q = _poses(robot, 7, np.random.default_rng(3))
+    k, n, d = len(Q), robot.n_cables, robot.anchors.shape[1]
+    L, U, S = np.empty((k, n)), np.empty((k, d, n)), np.empty((k, robot.dof, n))
+    valid = np.empty(k, dtype=np.bool_)
+    pattern_geometry(GEOMETRY_TAGS[MOTION_CODES[robot.motion]], Q, robot.anchors,
+                     robot.attachments, 1e-12, L, U, S, valid)
+    assert valid.all()
+    np.testing.assert_allclose(S, robot.structure_matrix(Q), rtol=0, atol=1e-14)
