@@ -383,28 +383,27 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
         X, F = _row(q, dof), _row(w, m)  # type: ignore[arg-type]
         if X is None or F is None:
             return None
-    c = n + m
-    out = np.empty((1, c + 6))  # tensions, multipliers, kernels.pose.INFO_FIELDS
+    T = np.empty((1, n))
+    aux = np.empty((m + 6, 1))  # multipliers, then kernels.pose.INFO_FIELDS
     start = time.perf_counter()
     if qp:
-        drive(rob, gt, X, F, bnd, 0, 1, out, mt)
+        drive(rob, gt, X, F, bnd, 0, 1, T, aux, mt)
     else:
-        drive(rob, gt, X, F, bnd, 0, 1, out)
+        drive(rob, gt, X, F, bnd, 0, 1, T, aux)
     elapsed = time.perf_counter() - start
-    v = out.tolist()[0]
-    if v[c + 5] != 0.0:  # flag: invalid input, or the retry backend decides
+    st, obj, res, viol, its, flag = aux[m:, 0].tolist()
+    if flag != 0.0:  # invalid input, or the retry backend decides
         return None
     if qp:
-        it_arr = _ITERATIONS.get(v[c + 4])  # type: ignore[call-overload]
+        it_arr = _ITERATIONS.get(its)  # type: ignore[call-overload]
         if it_arr is None:
-            it = int(v[c + 4])
-            it_arr = _ITERATIONS[it] = _readonly(np.array([it], dtype=np.int64))
-        extras: dict = {"dual": out[:, n:c], "iterations": it_arr, "retried": 0}
+            it_arr = _ITERATIONS[int(its)] = _readonly(np.array([its], dtype=np.int64))
+        extras: dict = {"dual": aux[:m].T, "iterations": it_arr, "retried": 0}
     else:
-        extras = {"dual": out[:, n:c], "retried": 0}
-    code = int(v[c])
-    return Allocation.one_pose(out[0, :n], _FEASIBLE[code], STATUSES[code], v[c + 1], v[c + 2],
-                               v[c + 3], method, "batch", elapsed, extras)
+        extras = {"dual": aux[:m].T, "retried": 0}
+    code = int(st)
+    return Allocation.one_pose(T[0], _FEASIBLE[code], STATUSES[code], obj, res, viol, method,
+                               "batch", elapsed, extras)
 
 
 def _bound_rows(default: np.ndarray, t_min: ArrayLike | None, t_max: ArrayLike | None,

@@ -308,13 +308,13 @@ def _front(rob, gt, X, F, bnd, c0, Xc, L, U, S, lo, hi, Fo, fu, sv, idx,
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, obj_power, dual_power,
-          out):  # pragma: no cover - compiled
-    """Scale the chunk's answers back, verify them (:func:`verify_pose`), write ``out``.
+          T, aux):  # pragma: no cover - compiled
+    """Scale the chunk's answers back, verify them (:func:`verify_pose`), write ``T``, ``aux``.
 
-    ``out`` row ``p``: tensions (``n``), multipliers (``m``), then :data:`INFO_FIELDS`.
+    ``T[p]``: the tensions; ``aux[:, p]``: the multipliers (``m``), then :data:`INFO_FIELDS`.
     """
     m, n = S.shape[1], S.shape[2]
-    c = n + m  # the first info column
+    c = m  # the first info row
     vtol = rob[2]
     shared = bnd.shape[1] == 1
     lo_o = bnd[0]
@@ -323,20 +323,22 @@ def _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, obj_power, 
     for i in range(k):
         p = c0 + i
         if v == kv or idx[v] != i:  # invalid input
-            for j in range(c):
-                out[p, j] = np.nan
-            out[p, c] = INVALID
-            out[p, c + 1] = np.nan
-            out[p, c + 2] = np.nan
-            out[p, c + 3] = np.nan
-            out[p, c + 4] = 0.0
-            out[p, c + 5] = FLAG_INVALID
+            for j in range(n):
+                T[p, j] = np.nan
+            for a in range(m):
+                aux[a, p] = np.nan
+            aux[c, p] = INVALID
+            aux[c + 1, p] = np.nan
+            aux[c + 2, p] = np.nan
+            aux[c + 3, p] = np.nan
+            aux[c + 4, p] = 0.0
+            aux[c + 5, p] = FLAG_INVALID
             continue
         s = sv[v]
         sd = s if dual_power == 1 else 1.0
         for a in range(m):
-            out[p, n + a] = lam[v, a] * sd
-        out[p, c + 4] = its[v]
+            aux[a, p] = lam[v, a] * sd
+        aux[c + 4, p] = its[v]
         code = st[v]
         feas = False
         res = viol = np.nan
@@ -354,23 +356,23 @@ def _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, obj_power, 
             feas = claimed and ok
         if feas:
             for j in range(n):
-                out[p, j] = Tk[v, j]
-            out[p, c + 1] = ob[v] * (s * s if obj_power == 2 else s)
-            out[p, c + 2] = res
-            out[p, c + 3] = viol
+                T[p, j] = Tk[v, j]
+            aux[c + 1, p] = ob[v] * (s * s if obj_power == 2 else s)
+            aux[c + 2, p] = res
+            aux[c + 3, p] = viol
         else:
             for j in range(n):
-                out[p, j] = np.nan
-            out[p, c + 1] = np.nan
-            out[p, c + 2] = np.nan
-            out[p, c + 3] = np.nan
-        out[p, c] = code
-        out[p, c + 5] = flag
+                T[p, j] = np.nan
+            aux[c + 1, p] = np.nan
+            aux[c + 2, p] = np.nan
+            aux[c + 3, p] = np.nan
+        aux[c, p] = code
+        aux[c + 5, p] = flag
         v += 1
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def drive_qp(rob, gt, X, F, bnd, p0, p1, out, mt):  # pragma: no cover - compiled
+def drive_qp(rob, gt, X, F, bnd, p0, p1, T, aux, mt):  # pragma: no cover - compiled
     """Solve poses ``p0 <= p < p1`` of a robot's ``qp`` (unit weights, ``t_ref = 0``).
 
     From the pose to the verified answer: geometry, input check, unit scale, the kernel's own
@@ -390,10 +392,12 @@ def drive_qp(rob, gt, X, F, bnd, p0, p1, out, mt):  # pragma: no cover - compile
         ``t_min`` and ``t_max`` rows [N], ``B = 1`` (shared) or ``N``.
     p0, p1 : int
         The poses to solve.
-    out : ndarray ``(N, n + m + 6)``
-        Written, a row a pose: the verified tensions [N] (NaN where none), the multipliers
-        of ``S t = w`` (at the problem's scale), then :data:`INFO_FIELDS` (status code,
-        objective [N^2], residual [N], bound violation [N], iterations, flag).
+    T : ndarray ``(N, n)``
+        Written: the verified tensions [N] (NaN where none).
+    aux : ndarray ``(m + 6, N)``
+        Written, a column a pose: the multipliers of ``S t = w`` (at the problem's scale),
+        then :data:`INFO_FIELDS` (status code, objective [N^2], residual [N], bound violation
+        [N], iterations, flag).
     mt : ndarray
         The kernel's tag of ``m`` (``m`` dimensions).
     """
@@ -413,11 +417,11 @@ def drive_qp(rob, gt, X, F, bnd, p0, p1, out, mt):  # pragma: no cover - compile
         _solve_range(zero, kv, S, fu, lo, hi, wt, ref, d0, QP_TOL, max_iter, Tk, st, ob, lam,
                      its, ce, fk, mt)
         _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 2, zero + 1,
-              out)
+              T, aux)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def drive_lp(rob, gt, X, F, bnd, p0, p1, out):  # pragma: no cover - compiled
+def drive_lp(rob, gt, X, F, bnd, p0, p1, T, aux):  # pragma: no cover - compiled
     """Solve poses ``p0 <= p < p1`` of a robot's ``lp`` (minimum 1-norm).
 
     As :func:`drive_qp` with :func:`.linear._linear_range` (compiled once for every ``m``:
@@ -434,7 +438,8 @@ def drive_lp(rob, gt, X, F, bnd, p0, p1, out):  # pragma: no cover - compiled
          valid) = _scratch(k, m, n, d, dof)
         kv = _front(rob, gt, X, F, bnd, c0, Xc, Tk, U, S, lo, hi, Fo, fu, sv, idx, valid)
         _linear_range(S, fu, lo, hi, wt, LP_TOL, max_piv, zero, kv, Tk, st, ob, lam, its, ce, fk)
-        _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 1, zero, out)
+        _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, zero + 1, zero, T,
+              aux)
 
 
 def pack_robot(code: int, anchors: np.ndarray, attachments: np.ndarray, tiny: float,
@@ -483,15 +488,18 @@ def run_driver(method: str, rob: np.ndarray, X: np.ndarray, F: np.ndarray, bnd: 
     Returns
     -------
     T, D, info : ndarray
-        Tensions ``(N, n)`` [N], multipliers ``(N, m)`` and :data:`INFO_FIELDS` ``(6, N)``.
+        Tensions ``(N, n)`` [N], multipliers ``(N, m)`` (a Fortran-ordered view, written by
+        the driver as rows) and :data:`INFO_FIELDS` ``(6, N)``.
     """
     N, n = X.shape[0], bnd.shape[2]
-    out = np.empty((N, n + m + len(INFO_FIELDS)))
+    T = np.empty((N, n))
+    aux = np.empty((m + len(INFO_FIELDS), N))
+    head = (rob, GEOMETRY_TAGS[int(rob[0])], X, F, bnd)
     if method == "qp":
-        run_blocks(drive_qp, (rob, GEOMETRY_TAGS[int(rob[0])], X, F, bnd), (out, _M_TAGS[m]), N)
+        run_blocks(drive_qp, head, (T, aux, _M_TAGS[m]), N)
     else:
-        run_blocks(drive_lp, (rob, GEOMETRY_TAGS[int(rob[0])], X, F, bnd), (out,), N)
-    return out[:, :n].copy(), out[:, n:n + m].copy(), np.ascontiguousarray(out[:, n + m:].T)
+        run_blocks(drive_lp, head, (T, aux), N)
+    return T, aux[:m].T, aux[m:]
 
 
 def warm(m: int | None = None) -> None:
