@@ -374,6 +374,8 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
     _, drive, rob, gt, bnd, mt, m, n, dof, qp = plan
     # the pose and the wrench: C float64 vectors in place ((1, k) views: the driver only
     # reads them), anything else through _row
+    X: np.ndarray | None
+    F: np.ndarray | None
     if (type(q) is np.ndarray and type(w) is np.ndarray and q.dtype is _F8
             and w.dtype is _F8 and q.shape == (dof,) and w.shape == (m,)
             and q.flags.c_contiguous and w.flags.c_contiguous and q.flags.writeable
@@ -395,7 +397,7 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
     if flag != 0.0:  # invalid input, or the retry backend decides
         return None
     if qp:
-        it_arr = _ITERATIONS.get(its)  # type: ignore[call-overload]
+        it_arr = _ITERATIONS.get(its)
         if it_arr is None:
             it_arr = _ITERATIONS[int(its)] = _readonly(np.array([its], dtype=np.int64))
         extras: dict = {"dual": aux[:m].T, "iterations": it_arr, "retried": 0}

@@ -75,6 +75,7 @@ machine at load average 4-5 (CPU time, which the load inflates less than wall ti
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numba import njit
@@ -112,7 +113,7 @@ _CHUNK = 256
 #: the drivers take it, so numba compiles (and links) only the robot's own geometry routine
 #: (:func:`pattern_geometry`; the four together cost about 1.5 s of a first call).
 GEOMETRY_TAGS = tuple(np.zeros((1,) * (code + 1)) for code in range(4))
-_ROUTINES = (_point2, _point3, _planar_body, _spatial_body)
+_ROUTINES: tuple[Callable[..., None], ...] = (_point2, _point3, _planar_body, _spatial_body)
 
 
 def pattern_geometry(gt: np.ndarray, X: np.ndarray, A: np.ndarray, B: np.ndarray, tiny: float,
@@ -144,7 +145,7 @@ def pattern_geometry(gt: np.ndarray, X: np.ndarray, A: np.ndarray, B: np.ndarray
 
 
 @overload(pattern_geometry, jit_options={"nogil": True, "error_model": "numpy"})
-def _pattern_geometry(gt, X, A, B, tiny, L, U, S, valid):  # type: ignore[no-untyped-def]
+def _pattern_geometry(gt, X, A, B, tiny, L, U, S, valid):
     """Compile :func:`pattern_geometry`: the tag's type picks the routine while typing."""
     routine = _ROUTINES[gt.ndim - 1]
     if gt.ndim <= 2:
