@@ -455,10 +455,10 @@ def _newton(lam, n_steps, tol, trA, sp, fv, lo, hi, r, w2i, sn, z, t, zp, g, d, 
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv, zv, rb,
-                     eq, lam_e, c_e, G, LG, DG, b_e, gv, v, full, lam0,
-                     m):  # pragma: no cover - compiled
-    """Goldfarb-Idnani dual active-set method for one pose in ``y = w (t - r)``.
+def _fallback(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv, zv, rb, eq,
+              lam_e, c_e, G, LG, DG, b_e, gv, v, full, lam0, t, g, sg, A,
+              trA):  # pragma: no cover - compiled
+    """Decide one pose by the Goldfarb-Idnani dual active-set method in ``y = w (t - r)``.
 
     ``min |y|^2 / 2`` s.t. ``M y = g`` (``M = S / w``, ``g = f - S r``), ``a <= y <= b``.
     With ``full`` (``S`` of full rank) the method starts with every equation active, from the
@@ -466,15 +466,35 @@ def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, s
     ``m`` steps would reach); otherwise it adds the equations one by one (dependent ones are
     skipped if met, else prove infeasibility).
 
-    Returns ``(code, steps, n_eq)``: code 0 optimum (``lam`` its multipliers, ``y`` and ``st``
-    the primal point and its active bounds), 1 infeasible (``d`` the Farkas direction of the
-    dual ray, ``lam`` the multipliers reached), 2 step cap reached; ``n_eq`` the equations
-    active (``eq[:n_eq]``; the others were dependent and met).
+    Returns ``(gi, code, steps, res, scale, margin, kkt, trA)``. ``gi``: 0 optimum (``lam``
+    its multipliers, ``st`` its active bounds), 1 infeasible (``d`` the Farkas direction of
+    the dual ray, ``lam`` the multipliers reached), 2 step cap reached. ``code`` 0 where the
+    optimum's tensions (in ``t``) are certified in the primal (``kkt`` the larger of the
+    relative residual and stationarity), 1 where the Farkas direction's margin (``margin``)
+    exceeds ``tol``, else 2. ``trA`` the trace of ``A``: without ``full``, ``A`` is made
+    definite (``+ tr A / m I``), the reference of the Newton regularisation that polishes.
 
-    ``m`` is a run-time integer: the fallback is compiled once for every ``m`` (its loops of
-    fixed length would not pay for their compile time).
+    The optimum's tensions are refined and certified in the primal. Where the optimal
+    multipliers are large against the tensions (nearly antiparallel free cables with a large
+    reference), ``t(lambda)`` cancels digits and cannot meet the certificate although the
+    primal point does. So the point is refined on its free cables (``S t = f`` by the
+    minimum-norm correction in ``y``, twice), the bounds are set exactly, and the KKT
+    conditions are checked directly: the residual ``|S t - f|_1 <= tol * scale`` and the
+    bound multipliers ``mu_i = w_i^2 (t_i - r_i) - s_i . lambda`` (zero on free cables,
+    >= 0 at ``t_min``, <= 0 at ``t_max``) within ``tol`` of the size of their terms.
+
+    ``m`` is a run-time integer (``sp.shape[0]``): the fallback is compiled once for every
+    ``m`` (its loops of fixed length would not pay for their compile time).
     """
-    n = sp.shape[1]
+    m, n = sp.shape
+    if not full:
+        add = 1.0
+        if (trA > 0.0) & (trA < np.inf):
+            add = trA / m
+        trA = 0.0
+        for a in range(m):
+            A[a, a] += add
+            trA += A[a, a]
     for i in range(n):
         w = wt[i]
         for a in range(m):
@@ -489,26 +509,43 @@ def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, s
         for i in range(n):
             s -= sp[a, i] * r[i]
         gv[a] = s
+        eq[a] = a  # (read only below n_eq: the start with every equation active)
+        lam_e[a] = lam0[a]
     n_eq = 0
-    next_eq = 0
     if full:
-        for a in range(m):
-            eq[a] = a
-            lam_e[a] = lam0[a]
         n_eq = m
-        next_eq = m
         for i in range(n):
             s = 0.0
             for a in range(m):
                 s += M[a, i] * lam0[a]
             y[i] = s
+    next_eq = n_eq
     have_p = False
     kind = 0  # the candidate: 0 an equation, 1 a lower bound, 2 an upper bound
     idx = 0
     sign = 1.0
+    rhs = 0.0
     u_p = 0.0
+    gi = 2
     cap = 10 * (n + m) + 20
+    steps = cap
     for step in range(cap):
+        # Gram matrix of the active equations on the free coordinates (padded to m x m with the
+        # identity), factorised: the projections below and the primal answer at the optimum
+        n_free = 0
+        for k in range(m):
+            for k2 in range(k + 1):
+                G[k, k2] = 0.0
+            G[k, k] = 1.0 if k >= n_eq else 0.0
+            c_e[k] = 0.0
+        for i in range(n):
+            if st[i] == 0:
+                n_free += 1
+                for k in range(n_eq):
+                    mk = M[eq[k], i]
+                    for k2 in range(k + 1):
+                        G[k, k2] += mk * M[eq[k2], i]
+        ldl_factor(G, LG, DG, G, 0.0, 0.0, v, m)
         if not have_p:
             if next_eq < m:
                 kind = 0
@@ -518,61 +555,42 @@ def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, s
                 for i in range(n):
                     s -= M[idx, i] * y[i]
                 sign = 1.0 if s >= 0.0 else -1.0
+                rhs = sign * gv[idx]
                 for i in range(n):
                     npv[i] = sign * M[idx, i]
             else:
                 best = 0.0
                 idx = -1
                 for i in range(n):
-                    if st[i] != 0:
-                        continue
                     vl = ya[i] - y[i]
                     vu = y[i] - yb[i]
-                    if vl > best and vl > 1e-14 * (abs(ya[i]) + abs(y[i])):
-                        best = vl
-                        idx = i
-                        kind = 1
-                    if vu > best and vu > 1e-14 * (abs(yb[i]) + abs(y[i])):
-                        best = vu
-                        idx = i
-                        kind = 2
-                if idx < 0:
-                    for a in range(m):
-                        lam[a] = 0.0
-                    for k in range(n_eq):
-                        lam[eq[k]] = lam_e[k]
-                    return 0, step, n_eq
-                for i in range(n):
+                    if st[i] == 0:
+                        if (vl > best) & (vl > 1e-14 * (abs(ya[i]) + abs(y[i]))):
+                            best = vl
+                            idx = i
+                            kind = 1
+                        if (vu > best) & (vu > 1e-14 * (abs(yb[i]) + abs(y[i]))):
+                            best = vu
+                            idx = i
+                            kind = 2
                     npv[i] = 0.0
-                npv[idx] = 1.0 if kind == 1 else -1.0
+                if idx < 0:
+                    gi = 0
+                    steps = step
+                    break
+                npv[idx] = 3.0 - 2.0 * kind  # +1 at a lower bound, -1 at an upper one
+                rhs = ya[idx] if kind == 1 else -yb[idx]
             have_p = True
             u_p = 0.0
-        # projections on the active set: Gram matrix of the active equations on the free
-        # coordinates (padded to m x m with the identity); z = the part of the candidate's
-        # normal off the span of the active normals, c its coefficients on the equations
-        n_free = 0
-        for k in range(m):
-            for k2 in range(k + 1):
-                G[k, k2] = 0.0
-            b_e[k] = 0.0
-            c_e[k] = 0.0
-        for k in range(n_eq, m):
-            G[k, k] = 1.0
+        # z = the part of the candidate's normal off the span of the active normals (on the
+        # free coordinates), c its coefficients on the equations
         for i in range(n):
-            zv[i] = npv[i] if st[i] == 0 else 0.0
-            if st[i] != 0:
-                continue
-            n_free += 1
-            for k in range(n_eq):
-                mk = M[eq[k], i]
-                for k2 in range(k + 1):
-                    G[k, k2] += mk * M[eq[k2], i]
-        ldl_factor(G, LG, DG, G, 0.0, 0.0, v, m)
+            zv[i] = npv[i]
         for _ in range(2):  # the projection twice: "twice is enough" (re-orthogonalisation)
-            for k in range(n_eq):
+            for k in range(m):
                 s = 0.0
                 for i in range(n):
-                    if st[i] == 0:
+                    if (st[i] == 0) & (k < n_eq):
                         s += M[eq[k], i] * zv[i]
                 b_e[k] = s
             ldl_solve(LG, DG, b_e, v, m)
@@ -588,8 +606,10 @@ def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, s
         nn = 0.0
         t1 = np.inf
         kdrop = -1
+        viol = rhs  # the candidate's violation rhs - n . y
         for i in range(n):
             nn += npv[i] * npv[i]
+            viol -= npv[i] * y[i]
             if st[i] == 0:
                 zz += zv[i] * zv[i]
             else:
@@ -602,18 +622,10 @@ def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, s
                     if ratio < t1:
                         t1 = ratio
                         kdrop = i
-        if kind == 0:
-            s = gv[idx]
-            for i in range(n):
-                s -= M[idx, i] * y[i]
-            viol = sign * s
-        elif kind == 1:
-            viol = ya[idx] - y[idx]
-        else:
-            viol = y[idx] - yb[idx]
         # no free direction is left when the free coordinates are no more than the equations
-        dependent = n_free <= n_eq or not zz > _DEP_TOL * _DEP_TOL * nn
+        dependent = (n_free <= n_eq) | (not zz > _DEP_TOL * _DEP_TOL * nn)
         t2 = np.inf
+        tstep = t1
         if dependent:
             if kind == 0:
                 # a dependent equation: skipped if met within the tolerance
@@ -626,17 +638,9 @@ def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, s
                     have_p = False
                     continue
             if kdrop < 0:
-                for a in range(m):
-                    lam[a] = 0.0
-                    d[a] = 0.0
-                for k in range(n_eq):
-                    lam[eq[k]] = lam_e[k]
-                for k in range(n_eq):
-                    d[eq[k]] -= c_e[k]
-                if kind == 0:
-                    d[idx] += sign
-                return 1, step, n_eq
-            tstep = t1
+                gi = 1
+                steps = step
+                break
         else:
             t2 = viol / zz
             tstep = min(t1, t2)
@@ -649,7 +653,7 @@ def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, s
             if st[i] != 0:
                 ub[i] -= tstep * rb[i]
         u_p += tstep
-        if not dependent and t2 <= t1:
+        if (not dependent) & (t2 <= t1):
             if kind == 0:
                 eq[n_eq] = idx
                 lam_e[n_eq] = sign * u_p
@@ -662,87 +666,83 @@ def _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, s
         else:
             st[kdrop] = 0
             ub[kdrop] = 0.0
-    return 2, cap, n_eq
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _primal_answer(tol, n_eq, sp, fv, lo, hi, r, wt, sn, lam, M, y, st, eq, t, g, G, LG, DG, b_e,
-                   v, m):  # pragma: no cover - compiled
-    """Tensions of the active-set method's optimum, refined and certified in the primal.
-
-    Where the optimal multipliers are large against the tensions (nearly antiparallel free
-    cables with a large reference), ``t(lambda)`` cancels digits and cannot meet the
-    certificate although the primal point does. So the point is refined on its free cables
-    (``S t = f`` by the minimum-norm correction in ``y``, twice), the bounds are set exactly,
-    and the KKT conditions are checked directly: the residual ``|S t - f|_1 <= tol * scale``
-    and the bound multipliers ``mu_i = w_i^2 (t_i - r_i) - s_i . lambda`` (zero on free cables,
-    >= 0 at ``t_min``, <= 0 at ``t_max``) within ``tol`` of the size of their terms.
-    Returns ``(ok, res, scale, stationarity)``. ``m`` a run-time integer (as for
-    :func:`_dual_active_set`).
-    """
-    n = sp.shape[1]
-    for k in range(m):
-        for k2 in range(k + 1):
-            G[k, k2] = 0.0
-    for k in range(n_eq, m):
-        G[k, k] = 1.0
-    for i in range(n):
-        if st[i] == 1:
-            t[i] = lo[i]
-        elif st[i] == 2:
-            t[i] = hi[i]
-        else:
-            t[i] = r[i] + y[i] / wt[i]
-            for k in range(n_eq):
-                mk = M[eq[k], i]
-                for k2 in range(k + 1):
-                    G[k, k2] += mk * M[eq[k2], i]
-    ldl_factor(G, LG, DG, G, 0.0, 0.0, v, m)
-    for _ in range(2):
-        for a in range(m):
-            s = fv[a]
-            for i in range(n):
-                s -= sp[a, i] * t[i]
-            g[a] = s
-        for k in range(m):
-            b_e[k] = g[eq[k]] if k < n_eq else 0.0
-        ldl_solve(LG, DG, b_e, v, m)
-        for i in range(n):
-            if st[i] == 0:
-                dy = 0.0
-                for k in range(n_eq):
-                    dy += M[eq[k], i] * v[k]
-                t[i] = min(max(t[i] + dy / wt[i], lo[i]), hi[i])
-    res = 0.0
-    scale = _FORCE_FLOOR
+    # the multipliers of the active equations
     for a in range(m):
-        s = fv[a]
-        for i in range(n):
-            s -= sp[a, i] * t[i]
-        res += abs(s)
-        scale += abs(fv[a])
-    for i in range(n):
-        scale += sn[i] * abs(t[i])
-    stat = 0.0
-    for i in range(n):
-        sl = 0.0
-        size = 0.0
+        lam[a] = 0.0
+    for k in range(n_eq):
+        lam[eq[k]] = lam_e[k]
+    code = 2
+    res = np.nan
+    scale = np.nan
+    margin = np.nan
+    kkt = -np.inf
+    if gi == 1:
+        # the dual ray: the candidate's normal off the active equations
         for a in range(m):
-            sl += sp[a, i] * lam[a]
-            size += abs(sp[a, i] * lam[a])
-        e = (t[i] - r[i]) * wt[i] * wt[i]
-        mu = e - sl
-        size += abs(e)
-        if st[i] == 0:
-            viol = abs(mu)
-        elif st[i] == 1:
-            viol = max(-mu, 0.0)
-        else:
+            d[a] = 0.0
+        for k in range(n_eq):
+            d[eq[k]] -= c_e[k]
+        if kind == 0:
+            d[idx] += sign
+        _project(d, sp, sg, m)
+        margin = _farkas_margin(d, fv, lo, hi, sn, sg, m)
+        if margin > tol:
+            code = 1
+    if gi == 0:
+        # the primal answer on the factorised Gram matrix of the optimum's active set
+        for i in range(n):
+            ti = r[i] + y[i] / wt[i]
+            if st[i] == 1:
+                ti = lo[i]
+            elif st[i] == 2:
+                ti = hi[i]
+            t[i] = ti
+        for it in range(3):  # residual and refinement (twice), then the final residual
+            for a in range(m):
+                s = fv[a]
+                for i in range(n):
+                    s -= sp[a, i] * t[i]
+                g[a] = s
+            if it == 2:
+                break
+            for k in range(m):
+                b_e[k] = 0.0
+            for k in range(n_eq):
+                b_e[k] = g[eq[k]]
+            ldl_solve(LG, DG, b_e, v, m)
+            for i in range(n):
+                if st[i] == 0:
+                    dy = 0.0
+                    for k in range(n_eq):
+                        dy += M[eq[k], i] * v[k]
+                    t[i] = min(max(t[i] + dy / wt[i], lo[i]), hi[i])
+        res = 0.0
+        scale = _FORCE_FLOOR
+        for a in range(m):
+            res += abs(g[a])
+            scale += abs(fv[a])
+        stat = 0.0
+        for i in range(n):
+            scale += sn[i] * abs(t[i])
+            sl = 0.0
+            size = 0.0
+            for a in range(m):
+                sl += sp[a, i] * lam[a]
+                size += abs(sp[a, i] * lam[a])
+            e = (t[i] - r[i]) * wt[i] * wt[i]
+            mu = e - sl
+            size += abs(e)
             viol = max(mu, 0.0)
-        if size > 0.0:
-            stat = max(stat, viol / size)
-    ok = res <= tol * scale and stat <= tol
-    return ok, res, scale, stat
+            if st[i] == 0:
+                viol = abs(mu)
+            elif st[i] == 1:
+                viol = max(-mu, 0.0)
+            if size > 0.0:
+                stat = max(stat, viol / size)
+        if (res <= tol * scale) & (stat <= tol):
+            code = 0
+            kkt = max(res / scale, stat)
+    return gi, code, steps, res, scale, margin, kkt, trA
 
 
 # ============================================================================ drivers
@@ -752,19 +752,19 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
     """Solve poses ``i0 <= p < i1`` and write their rows of every output.
 
     One function for the whole range (scratch allocated once, no per-pose call): the call
-    depth of the compiled code is what its compile time grows with.
+    depth of the compiled code is what its compile time grows with. The vectors live in the
+    rows of one array (the output reads the tensions, multipliers and Farkas direction from
+    their rows, or from a row of NaN).
     """
     m = mt.ndim
     n = S.shape[2]
-    fl = np.empty((17, n))
+    fl = np.empty((18, n))
     ev = np.empty((2, 2 * n))
-    vm = np.empty((13, m))
-    mm = np.empty((6, m, m))
+    vm = np.empty((14, m))
     D2 = np.empty((3, m))
-    sp = np.empty((m, n))
-    M = np.empty((m, n))
-    st = np.empty(n, dtype=np.int64)
-    eq = np.empty(m, dtype=np.int64)
+    X = np.empty((2, m, n))
+    mm = np.empty((6, m, m))
+    ist = np.empty((2, max(n, m)), dtype=np.int64)
     lo, hi, r, wt, w2i, sn = fl[0], fl[1], fl[2], fl[3], fl[4], fl[5]
     z, t, zp, y, ya, yb, ub, npv = fl[6], fl[7], fl[8], fl[9], fl[10], fl[11], fl[12], fl[13]
     zv, rb, sg = fl[14], fl[15], fl[16]
@@ -773,26 +773,33 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
     fd, lam_e, c_e, b_e, gv, lam0 = vm[7], vm[8], vm[9], vm[10], vm[11], vm[12]
     D, DG, DA = D2[0], D2[1], D2[2]
     A, H, L, G, LG, LA = mm[0], mm[1], mm[2], mm[3], mm[4], mm[5]
-    m_rt = sp.shape[0]  # m as a run-time integer: the rarely run parts serve every m
+    sp, M = X[0], X[1]
+    st, eq = ist[0], ist[1]
+    for i in range(n):
+        fl[17, i] = np.nan
+    for a in range(m):
+        vm[13, a] = np.nan
+    # per-cable rows: copied (and 1 / w^2 computed) only where they change
+    varying = ((lo_all.shape[0] > 1) | (hi_all.shape[0] > 1) | (wt_all.shape[0] > 1)
+               | (ref_all.shape[0] > 1))
+    # step counts as run-time integers (a literal argument would compile another specialisation)
+    no_steps = max_iter - max_iter
     for p in range(i0, i1):
-        pf = p if f.shape[0] > 1 else 0
+        pf = min(p, f.shape[0] - 1)  # row p of a per-pose input, row 0 of a shared one
         for a in range(m):
             fv[a] = f[pf, a]
             for c in range(a + 1):
                 A[a, c] = 0.0
-        # per-cable rows: copied (and 1 / w^2 computed) only where they change
-        if p == i0 or lo_all.shape[0] > 1:
+        if (p == i0) | varying:
+            pl = min(p, lo_all.shape[0] - 1)
+            ph = min(p, hi_all.shape[0] - 1)
+            pr = min(p, ref_all.shape[0] - 1)
+            pw = min(p, wt_all.shape[0] - 1)
             for i in range(n):
-                lo[i] = lo_all[p if lo_all.shape[0] > 1 else 0, i]
-        if p == i0 or hi_all.shape[0] > 1:
-            for i in range(n):
-                hi[i] = hi_all[p if hi_all.shape[0] > 1 else 0, i]
-        if p == i0 or ref_all.shape[0] > 1:
-            for i in range(n):
-                r[i] = ref_all[p if ref_all.shape[0] > 1 else 0, i]
-        if p == i0 or wt_all.shape[0] > 1:
-            for i in range(n):
-                wi = wt_all[p if wt_all.shape[0] > 1 else 0, i]
+                lo[i] = lo_all[pl, i]
+                hi[i] = hi_all[ph, i]
+                r[i] = ref_all[pr, i]
+                wi = wt_all[pw, i]
                 wt[i] = wi
                 w2i[i] = 1.0 / (wi * wi)
         for i in range(n):
@@ -810,16 +817,10 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
         trA = 0.0
         for a in range(m):
             trA += A[a, a]
-        # step counts as run-time integers (a literal argument would compile another specialisation)
-        no_steps = max_iter - max_iter
-        steps = 0
-        code = 2
-        res = np.nan
-        scale = np.nan
-        margin = np.nan
         # the all-free matrix factorised once (LA, DA): rank test and the unbounded solution
-        full_rank = (trA > 0.0 and trA < np.inf
-                     and ldl_factor(A, LA, DA, A, _RANK_TOL * trA, 0.0, v, mt) == 0)
+        full_rank = (trA > 0.0) & (trA < np.inf)
+        if full_rank:
+            full_rank = ldl_factor(A, LA, DA, A, _RANK_TOL * trA, 0.0, v, mt) == 0
         # stage 0: the warm start (the free set the given multipliers induce, solved exactly;
         # kept if certified); 1: the default start (the unbounded solution, then the free set
         # guessed from it); 2: the exact finite method decides, Newton polishes its answer.
@@ -828,20 +829,23 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
         if full_rank:
             stage = 1
             if dual0.shape[0] > 0:
-                pd = p if dual0.shape[0] > 1 else 0
+                pd = min(p, dual0.shape[0] - 1)
                 stage = 0
                 for a in range(m):
                     lam[a] = dual0[pd, a]
                     if not np.isfinite(lam[a]):
                         stage = 1
-        kkt = -1.0  # the active-set answer's KKT residual (Newton answers: res / scale)
+        steps = 0
+        code = 2
+        res = np.nan
+        scale = np.nan
+        margin = np.nan
+        kkt = -np.inf  # the active-set answer's KKT residual (Newton answers: res / scale)
+        prov = 3  # the row of vm with the Farkas direction: 3 Newton's d, 7 the fallback's fd
         gi = 2
-        code2 = 2
-        k2 = 0
-        mg = np.nan
         while True:
             go = True
-            n_st = no_steps if stage == 0 else max_iter
+            n_st = max_iter * min(stage, 1)  # (stage 0: no steps)
             if stage == 1:
                 for a in range(m):
                     s = fv[a]
@@ -852,39 +856,24 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
                 for a in range(m):
                     lam[a] = lam0[a]
             if stage < 2:
-                if stage == 0 or n > m:
+                if (stage == 0) | (n > m):
                     # (the default start keeps the unbounded solution where H_F is singular)
                     go = _start(lam, stage == 1, sp, fv, lo, hi, r, w2i, trA, z, st, b, H, L, D,
-                                A, v, mt) or stage == 1
+                                A, v, mt) | (stage == 1)
             else:
-                if not full_rank:
-                    # the reference of the Newton regularisation must be definite: A + tr A / m I
-                    add = trA / m if (trA > 0.0 and trA < np.inf) else 1.0
-                    trA = 0.0
-                    for a in range(m):
-                        A[a, a] += add
-                        trA += A[a, a]
                 # (full rank: from the equality-constrained minimum lam0 of the default start)
-                gi, gsteps, n_eq = _dual_active_set(tol, sp, fv, lo, hi, r, wt, sn, lam, fd, M, y,
-                                                    ya, yb, ub, st, npv, zv, rb, eq, lam_e, c_e, G,
-                                                    LG, DG, b_e, gv, v, full_rank, lam0, m_rt)
+                gi, code, gsteps, res, scale, margin, kkt, trA = _fallback(
+                    tol, sp, fv, lo, hi, r, wt, sn, lam, fd, M, y, ya, yb, ub, st, npv, zv, rb,
+                    eq, lam_e, c_e, G, LG, DG, b_e, gv, v, full_rank, lam0, t, g, sg, A, trA)
                 steps += gsteps
-                if gi == 0:
-                    ok, res, scale, stat = _primal_answer(tol, n_eq, sp, fv, lo, hi, r, wt, sn,
-                                                          lam, M, y, st, eq, t, g, G, LG, DG, b_e,
-                                                          v, m_rt)
-                    if ok:
-                        code = 0
-                        kkt = max(res / scale, stat)
-                if gi == 1:
-                    _project(fd, sp, sg, m_rt)
-                    margin = _farkas_margin(fd, fv, lo, hi, sn, sg, m_rt)
-                    if margin > tol:
-                        code = 1
+                prov = 7
                 # polish the multipliers (or, for a wrench within the tolerance band outside the
                 # feasible set, try to certify the tensions they give for a wrench within tol)
-                go = code == 2 and gi != 2
+                go = (code == 2) & (gi != 2)
                 n_st = no_steps + _POLISH_STEPS
+            code2 = 2
+            k2 = 0
+            mg = np.nan
             if go:
                 code2, k2, res, scale, mg = _newton(lam, n_st, tol, trA, sp, fv, lo, hi, r, w2i,
                                                     sn, z, t, zp, g, d, plam, H, L, D, A, v, ev_a,
@@ -892,54 +881,48 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
             if stage < 2:
                 if go:
                     code, steps, margin = code2, k2, mg
-                if code == 0:
-                    break
-                if stage == 1 and code == 1:
-                    for a in range(m):
-                        fd[a] = d[a]
+                if (code == 0) | ((stage == 1) & (code == 1)):
                     break
                 stage += 1
                 continue
-            if go:
-                steps += k2
-                if code2 == 0:
-                    code = 0
-                elif code2 == 1:
-                    code = 1
-                    margin = mg
-                    for a in range(m):
-                        fd[a] = d[a]
-                elif gi == 1 and margin > _FARKAS_ROUND:
-                    code = 1
+            steps += k2
+            if code2 == 0:
+                code = 0
+            elif code2 == 1:
+                code = 1
+                margin = mg
+                prov = 3
+            elif (gi == 1) & (margin > _FARKAS_ROUND):
+                code = 1
             break
+        # the output: rows of the scratch arrays (no views made per pose), NaN rows unless
+        # optimal (tensions, multipliers) or infeasible (the Farkas direction)
+        trow = 17
+        lrow = 13
+        frow = 13
+        sc = FAILED
+        cv = np.nan
         if code == 0:
-            status[p] = OPTIMAL
-            o = 0.0
-            for i in range(n):
-                T[p, i] = t[i]
-                e = wt[i] * (t[i] - r[i])
-                o += e * e
-            obj[p] = o
-            for a in range(m):
-                lam_out[p, a] = lam[a]
-                fk[p, a] = np.nan
-            cert[p] = res / scale if kkt < 0.0 else kkt
-        else:
-            for i in range(n):
-                T[p, i] = np.nan
-            obj[p] = np.nan
-            for a in range(m):
-                lam_out[p, a] = np.nan
-            if code == 1:
-                status[p] = INFEASIBLE
-                for a in range(m):
-                    fk[p, a] = fd[a]
-                cert[p] = margin
-            else:
-                status[p] = FAILED
-                for a in range(m):
-                    fk[p, a] = np.nan
-                cert[p] = np.nan
+            trow = 7  # t
+            lrow = 1  # lam
+            sc = OPTIMAL
+            cv = max(res / scale, kkt)
+        elif code == 1:
+            frow = prov
+            sc = INFEASIBLE
+            cv = margin
+        o = 0.0
+        for i in range(n):
+            ti = fl[trow, i]
+            T[p, i] = ti
+            e = wt[i] * (ti - r[i])
+            o += e * e
+        for a in range(m):
+            lam_out[p, a] = vm[lrow, a]
+            fk[p, a] = vm[frow, a]
+        status[p] = sc
+        obj[p] = o
+        cert[p] = cv
         its[p] = steps
 
 
