@@ -497,9 +497,11 @@ def _fallback(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv,
             trA += A[a, a]
     for i in range(n):
         w = wt[i]
+        s = 0.0
         for a in range(m):
             M[a, i] = sp[a, i] / w
-        y[i] = 0.0
+            s += M[a, i] * lam0[a]
+        y[i] = s if full else 0.0  # (lam0 is set with full only)
         st[i] = 0
         ub[i] = 0.0
         ya[i] = w * (lo[i] - r[i])
@@ -511,14 +513,7 @@ def _fallback(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv,
         gv[a] = s
         eq[a] = a  # (read only below n_eq: the start with every equation active)
         lam_e[a] = lam0[a]
-    n_eq = 0
-    if full:
-        n_eq = m
-        for i in range(n):
-            s = 0.0
-            for a in range(m):
-                s += M[a, i] * lam0[a]
-            y[i] = s
+    n_eq = m if full else 0
     next_eq = n_eq
     have_p = False
     kind = 0  # the candidate: 0 an equation, 1 a lower bound, 2 an upper bound
@@ -530,22 +525,6 @@ def _fallback(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv,
     cap = 10 * (n + m) + 20
     steps = cap
     for step in range(cap):
-        # Gram matrix of the active equations on the free coordinates (padded to m x m with the
-        # identity), factorised: the projections below and the primal answer at the optimum
-        n_free = 0
-        for k in range(m):
-            for k2 in range(k + 1):
-                G[k, k2] = 0.0
-            G[k, k] = 1.0 if k >= n_eq else 0.0
-            c_e[k] = 0.0
-        for i in range(n):
-            if st[i] == 0:
-                n_free += 1
-                for k in range(n_eq):
-                    mk = M[eq[k], i]
-                    for k2 in range(k + 1):
-                        G[k, k2] += mk * M[eq[k2], i]
-        ldl_factor(G, LG, DG, G, 0.0, 0.0, v, m)
         if not have_p:
             if next_eq < m:
                 kind = 0
@@ -574,18 +553,35 @@ def _fallback(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv,
                             idx = i
                             kind = 2
                     npv[i] = 0.0
-                if idx < 0:
-                    gi = 0
-                    steps = step
-                    break
-                npv[idx] = 3.0 - 2.0 * kind  # +1 at a lower bound, -1 at an upper one
-                rhs = ya[idx] if kind == 1 else -yb[idx]
+                if idx >= 0:
+                    npv[idx] = 3.0 - 2.0 * kind  # +1 at a lower bound, -1 at an upper one
+                    rhs = ya[idx] if kind == 1 else -yb[idx]
             have_p = True
             u_p = 0.0
-        # z = the part of the candidate's normal off the span of the active normals (on the
-        # free coordinates), c its coefficients on the equations
+        # Gram matrix of the active equations on the free coordinates (padded to m x m with the
+        # identity), factorised: the projections below and, at the optimum (no violated bound
+        # left, idx < 0), the primal answer; z starts as the candidate's normal
+        n_free = 0
+        for k in range(m):
+            for k2 in range(k + 1):
+                G[k, k2] = 0.0
+            G[k, k] = 1.0 if k >= n_eq else 0.0
+            c_e[k] = 0.0
         for i in range(n):
             zv[i] = npv[i]
+            if st[i] == 0:
+                n_free += 1
+                for k in range(n_eq):
+                    mk = M[eq[k], i]
+                    for k2 in range(k + 1):
+                        G[k, k2] += mk * M[eq[k2], i]
+        ldl_factor(G, LG, DG, G, 0.0, 0.0, v, m)
+        if idx < 0:
+            gi = 0
+            steps = step
+            break
+        # z = the part of the candidate's normal off the span of the active normals (on the
+        # free coordinates), c its coefficients on the equations
         for _ in range(2):  # the projection twice: "twice is enough" (re-orthogonalisation)
             for k in range(m):
                 s = 0.0
@@ -644,14 +640,13 @@ def _fallback(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv,
         else:
             t2 = viol / zz
             tstep = min(t1, t2)
-            for i in range(n):
-                if st[i] == 0:
-                    y[i] += tstep * zv[i]
         for k in range(n_eq):
             lam_e[k] -= tstep * c_e[k]
         for i in range(n):
             if st[i] != 0:
                 ub[i] -= tstep * rb[i]
+            elif not dependent:
+                y[i] += tstep * zv[i]
         u_p += tstep
         if (not dependent) & (t2 <= t1):
             if kind == 0:
@@ -666,22 +661,20 @@ def _fallback(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv,
         else:
             st[kdrop] = 0
             ub[kdrop] = 0.0
-    # the multipliers of the active equations
+    # the multipliers of the active equations and, infeasible, the dual ray (the candidate's
+    # normal off the active equations)
     for a in range(m):
         lam[a] = 0.0
+        d[a] = 0.0
     for k in range(n_eq):
         lam[eq[k]] = lam_e[k]
+        d[eq[k]] -= c_e[k]
     code = 2
     res = np.nan
     scale = np.nan
     margin = np.nan
     kkt = -np.inf
     if gi == 1:
-        # the dual ray: the candidate's normal off the active equations
-        for a in range(m):
-            d[a] = 0.0
-        for k in range(n_eq):
-            d[eq[k]] -= c_e[k]
         if kind == 0:
             d[idx] += sign
         _project(d, sp, sg, m)
@@ -706,9 +699,7 @@ def _fallback(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv,
             if it == 2:
                 break
             for k in range(m):
-                b_e[k] = 0.0
-            for k in range(n_eq):
-                b_e[k] = g[eq[k]]
+                b_e[k] = g[eq[k]] if k < n_eq else 0.0
             ldl_solve(LG, DG, b_e, v, m)
             for i in range(n):
                 if st[i] == 0:
