@@ -263,7 +263,7 @@ def _primal(F, K, m, n, max_iter):
     return ITER_LIMIT, max_iter
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def dual_simplex(F, K, m, n, max_iter):
     """Solve the LP written into ``F`` (see :func:`layout`); ``K`` is integer scratch.
 
