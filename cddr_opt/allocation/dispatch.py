@@ -288,9 +288,7 @@ def _robot_entry(robot: CableRobot) -> tuple | None:
                                         dtype=float).reshape(2, 1, n))
     rob = pack_robot(MOTION_CODES[robot.motion], robot.anchors, robot.attachments,
                      GEOMETRY_RTOL * geometry_scale(robot), DEFAULT_VERIFY_TOL, max_pivots(m, n))
-    from .kernels.norm2 import _M_TAGS
-
-    entry = (robot, rob, bnd, _M_TAGS[m], m, n, robot.dof, drive_qp, drive_lp,
+    entry = (robot, rob, bnd, m, n, robot.dof, drive_qp, drive_lp,
              GEOMETRY_TAGS[MOTION_CODES[robot.motion]])
     if len(_ROBOTS) >= 64:
         _ROBOTS.clear()
@@ -302,21 +300,21 @@ def _plan(robot: CableRobot, method: str, t_min: ArrayLike | None,
           t_max: ArrayLike | None) -> tuple | None:
     """Return what one pose of ``robot`` needs besides ``q`` and ``w``, or None (general path).
 
-    ``(robot, driver, packed robot, geometry tag, bounds (2, 1, n), m tag, m, n, dof,
-    is_qp)``; the bounds are the robot's limits, or the caller's scalars or ``(n,)`` rows.
+    ``(robot, driver, packed robot, geometry tag, bounds (2, 1, n), m, n, dof, is_qp)``; the
+    bounds are the robot's limits, or the caller's scalars or ``(n,)`` rows.
     """
     if method != "qp" and method != "lp":
         return None
     entry = _robot_entry(robot)
     if entry is None:
         return None
-    _, rob, bnd, mt, m, n, dof, drive_qp, drive_lp, gt = entry
+    _, rob, bnd, m, n, dof, drive_qp, drive_lp, gt = entry
     if t_min is not None or t_max is not None:
         bnd = _bound_rows(bnd, t_min, t_max, n)
         if bnd is None:
             return None
     qp = method == "qp"
-    return (robot, drive_qp if qp else drive_lp, rob, gt, bnd, mt, m, n, dof, qp)
+    return (robot, drive_qp if qp else drive_lp, rob, gt, bnd, m, n, dof, qp)
 
 
 def _row(v: ArrayLike, k: int) -> np.ndarray | None:
@@ -371,15 +369,14 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
         plan = _plan(robot, method, t_min, t_max)
         if plan is None:
             return None
-    _, drive, rob, gt, bnd, mt, m, n, dof, qp = plan
+    _, drive, rob, gt, bnd, m, n, dof, qp = plan
     # the pose and the wrench: C float64 vectors in place ((1, k) views: the driver only
     # reads them), anything else through _row
     X: np.ndarray | None
     F: np.ndarray | None
     if (type(q) is np.ndarray and type(w) is np.ndarray and q.dtype is _F8
             and w.dtype is _F8 and q.shape == (dof,) and w.shape == (m,)
-            and q.flags.c_contiguous and w.flags.c_contiguous and q.flags.writeable
-            and w.flags.writeable):
+            and q.flags.carray and w.flags.carray):  # C-contiguous, aligned, writeable
         X, F = q[None], w[None]
     else:
         X, F = _row(q, dof), _row(w, m)  # type: ignore[arg-type]
@@ -388,10 +385,7 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
     T = np.empty((1, n))
     aux = np.empty((m + 6, 1))  # multipliers, then kernels.pose.INFO_FIELDS
     start = time.perf_counter()
-    if qp:
-        drive(rob, gt, X, F, bnd, 0, 1, T, aux, mt)
-    else:
-        drive(rob, gt, X, F, bnd, 0, 1, T, aux)
+    drive(rob, gt, X, F, bnd, 0, 1, T, aux)
     elapsed = time.perf_counter() - start
     st, obj, res, viol, its, flag = aux[m:, 0].tolist()
     if flag != 0.0:  # invalid input, or the retry backend decides
@@ -459,7 +453,7 @@ def _robot_batch(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, me
     entry = _robot_entry(robot)
     if entry is None:
         return None
-    _, rob, bnd, _, m, n, dof, _, _, _ = entry
+    _, rob, bnd, m, n, dof, _, _, _ = entry
     try:
         X = np.asarray(q, dtype=np.float64)
         F = np.asarray(w, dtype=np.float64)

@@ -84,16 +84,19 @@ from numba.extending import overload
 from ...geometry import _planar_body, _point2, _point3, _spatial_body
 from ..status import FAILED, FEASIBLE, INVALID, OPTIMAL, UNVERIFIED
 from .linear import _linear_range
-from .norm2 import _M_TAGS, DEFAULT_MAX_ITER, _solve_range
+from .norm2 import DEFAULT_MAX_ITER, _solve_range
 from .norm2 import DEFAULT_TOL as QP_TOL
 from .simplex import DEFAULT_TOL as LP_TOL
 from .simplex import run_blocks
 
-__all__ = ["GEOMETRY_TAGS", "INFO_FIELDS", "MOTION_CODES", "ROBOT_HEADER", "drive_lp", "drive_qp",
-           "pack_robot", "pattern_geometry", "run_driver", "verify_pose", "verify_range", "warm"]
+__all__ = ["GEOMETRY_TAGS", "INFO_FIELDS", "MOTION_CODES", "MOTION_M", "ROBOT_HEADER", "drive_lp",
+           "drive_qp", "m_tag", "pack_robot", "pattern_geometry", "run_driver", "verify_pose",
+           "verify_range", "warm"]
 
 #: Motion pattern -> the driver's geometry code.
 MOTION_CODES = {"2T": 0, "3T": 1, "1R2T": 2, "3R3T": 3}
+#: Motion pattern -> its wrench dimension ``m``.
+MOTION_M = {"2T": 2, "3T": 3, "1R2T": 3, "3R3T": 6}
 #: Rows of the drivers' ``info`` output ``(6, N)``, one value a pose each.
 INFO_FIELDS = ("status", "objective", "residual", "violation", "iterations", "flag")
 #: ``flag`` values: 0 answered; 1 invalid input (status ``invalid input``; a single pose's
@@ -151,6 +154,33 @@ def _pattern_geometry(gt, X, A, B, tiny, L, U, S, valid):
     if gt.ndim <= 2:
         return lambda gt, X, A, B, tiny, L, U, S, valid: routine(X, A, tiny, L, S, valid)
     return lambda gt, X, A, B, tiny, L, U, S, valid: routine(X, A, B, tiny, L, U, S, valid)
+
+
+#: The wrench dimension of each motion code.
+_M_OF_CODE = tuple(MOTION_M[motion] for motion in MOTION_CODES)
+
+
+def m_tag(gt: np.ndarray) -> np.ndarray:
+    """Return the qp kernel's tag of ``m`` (:data:`.norm2._M_TAGS`) for a pattern's tag ``gt``.
+
+    Parameters
+    ----------
+    gt : ndarray
+        :data:`GEOMETRY_TAGS` entry.
+
+    Returns
+    -------
+    ndarray
+        Zeros of shape ``(1,) * m``, ``m`` the pattern's wrench dimension.
+    """
+    return np.zeros((1,) * _M_OF_CODE[gt.ndim - 1])
+
+
+@overload(m_tag, jit_options={"nogil": True, "error_model": "numpy"})
+def _m_tag(gt):
+    """Compile :func:`m_tag`: ``m`` is known from the tag's type while typing the caller."""
+    shape = (1,) * _M_OF_CODE[gt.ndim - 1]
+    return lambda gt: np.zeros(shape)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -373,7 +403,7 @@ def _back(rob, bnd, c0, k, kv, S, Fo, sv, idx, Tk, st, ob, lam, its, obj_power, 
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def drive_qp(rob, gt, X, F, bnd, p0, p1, T, aux, mt):  # pragma: no cover - compiled
+def drive_qp(rob, gt, X, F, bnd, p0, p1, T, aux):  # pragma: no cover - compiled
     """Solve poses ``p0 <= p < p1`` of a robot's ``qp`` (unit weights, ``t_ref = 0``).
 
     From the pose to the verified answer: geometry, input check, unit scale, the kernel's own
@@ -399,9 +429,8 @@ def drive_qp(rob, gt, X, F, bnd, p0, p1, T, aux, mt):  # pragma: no cover - comp
         Written, a column a pose: the multipliers of ``S t = w`` (at the problem's scale),
         then :data:`INFO_FIELDS` (status code, objective [N^2], residual [N], bound violation
         [N], iterations, flag).
-    mt : ndarray
-        The kernel's tag of ``m`` (``m`` dimensions).
     """
+    mt = m_tag(gt)  # the kernel's tag of m, from the pattern's (one argument fewer)
     # integers as run-time values: a literal argument (``0``, a global, ``mt.ndim``) would
     # make numba compile the callee again for ``Literal[int]`` argument types (``_front``
     # is shared with drive_lp this way)
@@ -497,7 +526,7 @@ def run_driver(method: str, rob: np.ndarray, X: np.ndarray, F: np.ndarray, bnd: 
     aux = np.empty((m + len(INFO_FIELDS), N))
     head = (rob, GEOMETRY_TAGS[int(rob[0])], X, F, bnd)
     if method == "qp":
-        run_blocks(drive_qp, head, (T, aux, _M_TAGS[m]), N)
+        run_blocks(drive_qp, head, (T, aux), N)
     else:
         run_blocks(drive_lp, head, (T, aux), N)
     return T, aux[:m].T, aux[m:]
@@ -513,9 +542,8 @@ def warm(m: int | None = None) -> None:
     m : int, optional
         Wrench dimension of the robots to serve (2T: 2, 3T and 1R2T: 3, 3R3T: 6).
     """
-    dims = {"2T": (2, 2), "3T": (3, 3), "1R2T": (3, 2), "3R3T": (6, 3)}  # m, d
     for motion, code in MOTION_CODES.items():
-        k, d = dims[motion]
+        k, d = MOTION_M[motion], (3 if motion in ("3T", "3R3T") else 2)
         if m is not None and k != m:
             continue
         n = k + 2
