@@ -22,25 +22,46 @@ the null space of ``S`` to exploit it: ``UNBOUNDED``) exactly. LP optima need no
 the kernel returns a vertex (a basic solution: at most ``m`` cables strictly between their
 bounds).
 
-Costs, measured on the shared 2-core development machine (numba 0.68, load average 3-5 from
-the other engineers; CPU time of one thread, best of 3, ``time.process_time``):
+Costs, measured on the shared 2-core development machine (numba 0.68, load average 2-3 from
+the other engineers; CPU time of one thread, best of 5, ``time.process_time``):
 
-* per pose, on the workloads of ``benchmarks/bench_kernels_lp.py`` (2e5 poses each; the
-  same run, the previous two-phase tableau engine in brackets): m = 2, n = 4 (square, bounds
-  0.1..10 N) 0.34 us (0.69 us); m = 3, n = 8 (spidar, 1..10 N) 1.00 us (1.32 us); m = 6,
-  n = 8 (cogiro, 100..5000 N) 1.88 us (2.50 us). Pivots a pose 2.0 / 3.75 / 6.2 (2.0 / 4.0
-  / 6.9): all of them in the dual phase. The rate on ``k`` threads is about ``k`` over these.
-  Measured and rejected on the same workloads: exact dual steepest edge (2% fewer pivots at
-  m = 6, 15% more time), bound flipping in the ratio test (pivots 3.75 -> 2.87 at m = 3 but
-  20% more time), the final checks in a separate function (no compile saving), the engine's
-  small helpers inlined too (1 s more compilation, no speed change).
-* compilation: one compilation serves every ``m`` and ``n`` (run-time sizes). The first call
-  of :func:`solve_linear` in a fresh cache costs about 12 s CPU under that load (18 s with the
-  previous engine; the rest of the LP kernels, :mod:`.linf` and :mod:`.feasibility`, compile
-  separately); everything is cached on disk (``cache=True``) and ``python -m
-  cddr_opt.allocation.kernels`` (:func:`cddr_opt.allocation.kernels.warm`) warms it. The
-  driver passes the engine two flat scratch arrays; the engine is inlined into the driver
-  (``inline="always"``: 8% less time a pose at m = 2, no change in compile time).
+* per pose, on the workloads of ``benchmarks/bench_kernels_lp.py`` (2e5 poses each, every
+  kernel cache cleared before the run): m = 2, n = 4 (square, bounds 0.1..10 N) 0.34 us;
+  m = 3, n = 8 (spidar, 1..10 N) 0.98 us; m = 6, n = 8 (cogiro, 100..5000 N) 1.85 us (0.69 /
+  1.32 / 2.50 us with the previous two-phase tableau engine). Pivots a pose 2.02 / 3.75 /
+  6.16, all of them in the dual phase. The rate on ``k`` threads is about ``k`` over these.
+* compilation: one compilation serves every ``m`` and ``n`` (run-time sizes). Cold, self CPU
+  a compiled function (``NUMBA_CACHE_DIR=$(mktemp -d) python /work/team/prof_compile_self.py
+  "_linear_range(*args, 0, N, *outs)" "<imports; m = 3, n = 8 arrays; run-time ints>"``, the
+  entry the drivers of :mod:`.pose` use): :func:`_linear_range` 8.0-8.6 s, ``_primal``
+  0.9-1.0 s, ``_invert`` 0.5-0.6 s, ``_refine`` 0.25 s, ``_duals`` 0.13 s, NumPy's allocation
+  implementations 0.5 s: 10.3-11.1 s in all (the rest of the LP kernels, :mod:`.linf` and
+  :mod:`.feasibility`, compile separately). Of ``_linear_range``'s share (numba's
+  ``numba:run_pass`` events): native lowering 3.4 s (LLVM about 2.1 s of it), numba's inliner
+  2.2 s, typing 0.8 s, SSA 0.8 s. The inliner copies the inlined engine's IR block by block,
+  each copy with the engine's whole variable scope (``copy_ir`` in
+  ``numba/core/inline_closurecall.py``), so its cost grows as the engine's blocks times its
+  variables; LLVM's optimisation level matters little (``NUMBA_OPT=1``, tried only to locate
+  the cost, saved 0.4 s of 8.8). Everything is cached on disk (``cache=True``) and ``python
+  -m cddr_opt.allocation.kernels`` (:func:`cddr_opt.allocation.kernels.warm`) warms it.
+* measured and rejected (same runs, caches cleared; CPU a pose at m = 2 / 3 / 6 relative to
+  this version): the engine as a plain compiled call a pose (compile 8.4 s in all instead of
+  10.8, but +18% / +5% / 0%: each call passes the two scratch arrays through numba's calling
+  convention); the engine's body written into ``_linear_range`` (no inliner: 8.9 s, +8% / +8%
+  / +4%); the engine as two separately inlined halves (start and pivots, answer: 1.0 s less,
+  +6% / +1% / -1%; with ``_duals`` inlined too +3% / +2% / -1%); ``_duals`` inlined (+4% / +2%
+  / 0%); a branch-free leaving row and ratio test (conditions joined with ``&``, artificial
+  bounds stored: +22% / +2% / +1%; the pivot row of basic columns too: +25% / +9% / +12%); the
+  tensions, multipliers and Farkas vector in the float scratch (one allocation: 0.3 s less,
+  +15% / +10% / +5%); a crash basis (the ``m`` cables most aligned with the start's residual
+  pivoted in: pivots 0.25 / 1.11 / 1.50, statuses equal, tensions within 2e-14, but the crash
+  costs as much as the pivots it saves: +37% / +11% / +10% on the plain-call variant); earlier, exact dual steepest
+  edge (2% fewer pivots at m = 6, 15% more time) and bound flipping in the ratio test (pivots
+  3.75 -> 2.87 at m = 3, 20% more time). The time a pose follows LLVM's code generation for
+  the whole inlined function (one function of about 3,700 LLVM instructions after
+  optimisation): changes that remove work moved it by up to +15%, so any change here must be
+  timed with every kernel cache cleared, next to this version in the same run (a pivot costs
+  about 0.15 us at m = 3, the answer and its checks about 0.3 us).
 * a later process's first call (cache load, numba's start-up, the input check): about 0.24 s
   CPU, as before.
 * one call for one pose: ~26 us (best of repeats, load ~4), almost all of it Python-side
@@ -53,8 +74,9 @@ the other engineers; CPU time of one thread, best of 3, ``time.process_time``):
 Caveat for maintainers: numba's cache does not track calls across modules, so after editing
 :mod:`.dual_simplex` or :mod:`.simplex` delete the cached LP kernels (the ``dual_simplex``,
 ``simplex``, ``linear``, ``linf``, ``margin``, ``feasibility`` and ``pose`` entries of numba's
-cache directory, ``NUMBA_CACHE_DIR``) before testing, or the callers keep running the old
-engine.
+cache directory, ``NUMBA_CACHE_DIR``, in its ``kernels_<hash>`` folder) before testing or
+timing, or the callers keep running the old engine (a timing of an edited
+:mod:`.dual_simplex` against a stale ``_linear_range`` measures the old code).
 """
 
 from __future__ import annotations
