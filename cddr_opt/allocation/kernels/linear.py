@@ -47,21 +47,22 @@ the other engineers; CPU time of one thread, best of 5, ``time.process_time``):
 * measured and rejected (same runs, caches cleared; CPU a pose at m = 2 / 3 / 6 relative to
   this version): the engine as a plain compiled call a pose (compile 8.4 s in all instead of
   10.8, but +18% / +5% / 0%: each call passes the two scratch arrays through numba's calling
-  convention); the engine's body written into ``_linear_range`` (no inliner: 8.9 s, +8% / +8%
-  / +4%); the engine as two separately inlined halves (start and pivots, answer: 1.0 s less,
-  +6% / +1% / -1%; with ``_duals`` inlined too +3% / +2% / -1%); ``_duals`` inlined (+4% / +2%
-  / 0%); a branch-free leaving row and ratio test (conditions joined with ``&``, artificial
-  bounds stored: +22% / +2% / +1%; the pivot row of basic columns too: +25% / +9% / +12%); the
-  tensions, multipliers and Farkas vector in the float scratch (one allocation: 0.3 s less,
-  +15% / +10% / +5%); a crash basis (the ``m`` cables most aligned with the start's residual
-  pivoted in: pivots 0.25 / 1.11 / 1.50, statuses equal, tensions within 2e-14, but the crash
-  costs as much as the pivots it saves: +37% / +11% / +10% on the plain-call variant);
-  earlier, exact dual steepest edge (2% fewer pivots at m = 6, 15% more time) and bound
-  flipping in the ratio test (pivots 3.75 -> 2.87 at m = 3, 20% more time). The time a pose follows LLVM's code generation for
-  the whole inlined function (one function of about 3,700 LLVM instructions after
-  optimisation): changes that remove work moved it by up to +15%, so any change here must be
-  timed with every kernel cache cleared, next to this version in the same run (a pivot costs
-  about 0.15 us at m = 3, the answer and its checks about 0.3 us).
+  convention); the engine's body written into ``_linear_range`` (no inliner: 8.9 s, +8% /
+  +8% / +4%); the engine as two separately inlined halves (start and pivots, answer: 1.0 s
+  less, +6% / +1% / -1%; with ``_duals`` inlined too +3% / +2% / -1%); ``_duals`` inlined
+  (+4% / +2% / 0%); a branch-free leaving row and ratio test (conditions joined with ``&``,
+  artificial bounds stored: +22% / +2% / +1%; the pivot row of basic columns too: +25% / +9%
+  / +12%); the tensions, multipliers and Farkas vector in the float scratch (one allocation:
+  0.3 s less, +15% / +10% / +5%); a crash basis (the ``m`` cables most aligned with the
+  start's residual pivoted in: pivots 0.25 / 1.11 / 1.50, statuses equal, tensions within
+  2e-14, but the crash costs as much as the pivots it saves: +37% / +11% / +10% on the
+  plain-call variant); earlier, exact dual steepest edge (2% fewer pivots at m = 6, 15% more
+  time) and bound flipping in the ratio test (pivots 3.75 -> 2.87 at m = 3, 20% more time).
+  The time a pose follows LLVM's code generation for the whole inlined function (one
+  function of several thousand LLVM instructions): changes that remove work
+  moved it by up to +15%, so any change here must be timed with every kernel cache cleared,
+  next to this version in the same run (a pivot costs about 0.15 us at m = 3, the answer and
+  its checks about 0.3 us).
 * a later process's first call (cache load, numba's start-up, the input check): about 0.24 s
   CPU, as before.
 * one call for one pose: ~26 us (best of repeats, load ~4), almost all of it Python-side
