@@ -54,15 +54,15 @@ the other engineers; CPU time of one thread, best of 5, ``time.process_time``):
   artificial bounds stored: +22% / +2% / +1%; the pivot row of basic columns too: +25% / +9%
   / +12%); the tensions, multipliers and Farkas vector in the float scratch (one allocation:
   0.3 s less, +15% / +10% / +5%); a crash basis (the ``m`` cables most aligned with the
-  start's residual pivoted in: pivots 0.25 / 1.11 / 1.50, statuses equal, tensions within
-  2e-14, but the crash costs as much as the pivots it saves: +37% / +11% / +10% on the
-  plain-call variant); earlier, exact dual steepest edge (2% fewer pivots at m = 6, 15% more
-  time) and bound flipping in the ratio test (pivots 3.75 -> 2.87 at m = 3, 20% more time).
-  The time a pose follows LLVM's code generation for the whole inlined function (one
-  function of several thousand LLVM instructions): changes that remove work
-  moved it by up to +15%, so any change here must be timed with every kernel cache cleared,
-  next to this version in the same run (a pivot costs about 0.15 us at m = 3, the answer and
-  its checks about 0.3 us).
+  start's residual pivoted in, a dual feasible start as every cable is boxed: pivots 0.25 /
+  1.11 / 1.50, statuses equal, tensions within 4e-13 relative, but the crash costs as much
+  as the pivots it saves: +18% / +1% / 0%); earlier, exact dual steepest edge (2% fewer
+  pivots at m = 6, 15% more time) and bound flipping in the ratio test (pivots 3.75 -> 2.87
+  at m = 3, 20% more time). The time a pose follows LLVM's code generation for the whole
+  inlined function (one function of several thousand LLVM instructions): changes that remove
+  work moved it by up to +15%, so any change here must be timed with every kernel cache
+  cleared, next to this version in the same run (a pivot costs about 0.15 us at m = 3, the
+  answer and its checks about 0.3 us).
 * a later process's first call (cache load, numba's start-up, the input check): about 0.24 s
   CPU, as before.
 * one call for one pose: ~26 us (best of repeats, load ~4), almost all of it Python-side
