@@ -50,7 +50,8 @@ the other engineers; CPU time of one thread, best of 5, ``time.process_time``):
   convention); the engine's body written into ``_linear_range`` (no inliner: 8.9 s, +8% /
   +8% / +4%); the engine as two separately inlined halves (start and pivots, answer: 1.0 s
   less, +6% / +1% / -1%; with ``_duals`` inlined too +3% / +2% / -1%); ``_duals`` inlined
-  (+4% / +2% / 0%); a branch-free leaving row and ratio test (conditions joined with ``&``,
+  (+4% / +2% / 0%); ``layout`` and ``_eliminate`` left to LLVM to inline (0.9 s less, +6% /
+  +2% / -3%); a branch-free leaving row and ratio test (conditions joined with ``&``,
   artificial bounds stored: +22% / +2% / +1%; the pivot row of basic columns too: +25% / +9%
   / +12%); the tensions, multipliers and Farkas vector in the float scratch (one allocation:
   0.3 s less, +15% / +10% / +5%); a crash basis (the ``m`` cables most aligned with the
