@@ -270,7 +270,7 @@ def _project(d, sp, sg, m):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _farkas_margin(d, fv, lo, hi, sn, sg, m):  # pragma: no cover - compiled
+def _farkas_margin(d, fv, lo, hi, sn, sg, m, n):  # pragma: no cover - compiled
     """Return the Farkas margin ``(d . f - h(d)) / (|d|_inf scale)`` of a direction ``d``.
 
     ``sg`` holds the projections ``s_i . d`` (:func:`_project`; :func:`_evaluate` leaves them
@@ -283,7 +283,6 @@ def _farkas_margin(d, fv, lo, hi, sn, sg, m):  # pragma: no cover - compiled
     bound counts as zero: the certificate then holds for ``S`` perturbed at that relative level
     (rounding), as every floating-point certificate does.
     """
-    n = sg.shape[0]
     dn = 0.0
     df = 0.0
     sc = _FORCE_FLOOR
@@ -408,7 +407,7 @@ def _newton(lam, n_steps, tol, trA, sp, fv, lo, hi, r, w2i, sn, z, t, zp, g, d, 
             alpha, unbounded = _line_search(zp, d, slope_prev, sp, lo, hi, w2i, ev_a, ev_s, mt)
             if unbounded:
                 _project(d, sp, sg, sp.shape[0])
-                mg_d = _farkas_margin(d, fv, lo, hi, sn, sg, sp.shape[0])
+                mg_d = _farkas_margin(d, fv, lo, hi, sn, sg, sp.shape[0], n)
                 if mg_d > tol:
                     return 1, it, res, scale, mg_d
             for a in range(m):
@@ -427,7 +426,7 @@ def _newton(lam, n_steps, tol, trA, sp, fv, lo, hi, r, w2i, sn, z, t, zp, g, d, 
                 mode = 2
                 continue
             return 0, it, res, scale, np.nan
-        mg = _farkas_margin(lam, fv, lo, hi, sn, sg, sp.shape[0])
+        mg = _farkas_margin(lam, fv, lo, hi, sn, sg, sp.shape[0], n)
         if mg > tol:
             for a in range(m):
                 d[a] = lam[a]
@@ -455,9 +454,7 @@ def _newton(lam, n_steps, tol, trA, sp, fv, lo, hi, r, w2i, sn, z, t, zp, g, d, 
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _fallback(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv, zv, rb, eq,
-              lam_e, c_e, G, LG, DG, b_e, gv, v, full, lam0, t, g, sg, A,
-              trA):  # pragma: no cover - compiled
+def _fallback(tol, full, trA, fl, vm, mm, X, ist):  # pragma: no cover - compiled
     """Decide one pose by the Goldfarb-Idnani dual active-set method in ``y = w (t - r)``.
 
     ``min |y|^2 / 2`` s.t. ``M y = g`` (``M = S / w``, ``g = f - S r``), ``a <= y <= b``.
@@ -483,9 +480,43 @@ def _fallback(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv,
     bound multipliers ``mu_i = w_i^2 (t_i - r_i) - s_i . lambda`` (zero on free cables,
     >= 0 at ``t_min``, <= 0 at ``t_max``) within ``tol`` of the size of their terms.
 
-    ``m`` is a run-time integer (``sp.shape[0]``): the fallback is compiled once for every
-    ``m`` (its loops of fixed length would not pay for their compile time).
+    The scratch arrays are those of :func:`_solve_range` (rows as listed there; the views of
+    the fallback's own rows are made here, only for the poses that need it). ``m`` is a
+    run-time integer (``X.shape[1]``): the fallback is compiled once for every ``m`` (its loops
+    of fixed length would not pay for their compile time).
     """
+    lo = fl[0]
+    hi = fl[1]
+    r = fl[2]
+    wt = fl[3]
+    sn = fl[5]
+    t = fl[7]
+    y = fl[9]
+    ya = fl[10]
+    yb = fl[11]
+    ub = fl[12]
+    npv = fl[13]
+    zv = fl[14]
+    rb = fl[15]
+    sg = fl[16]
+    fv = vm[0]
+    lam = vm[1]
+    g = vm[2]
+    v = vm[6]
+    d = vm[7]  # fd
+    lam_e = vm[8]
+    c_e = vm[9]
+    b_e = vm[10]
+    gv = vm[11]
+    lam0 = vm[12]
+    DG = vm[15]
+    A = mm[0]
+    G = mm[3]
+    LG = mm[4]
+    sp = X[0]
+    M = X[1]
+    st = ist[0]
+    eq = ist[1]
     m, n = sp.shape
     if not full:
         add = 1.0
@@ -678,7 +709,7 @@ def _fallback(tol, sp, fv, lo, hi, r, wt, sn, lam, d, M, y, ya, yb, ub, st, npv,
         if kind == 0:
             d[idx] += sign
         _project(d, sp, sg, m)
-        margin = _farkas_margin(d, fv, lo, hi, sn, sg, m)
+        margin = _farkas_margin(d, fv, lo, hi, sn, sg, m, n)
         if margin > tol:
             code = 1
     if gi == 0:
@@ -749,23 +780,45 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
     """
     m = mt.ndim
     n = S.shape[2]
-    fl = np.empty((18, n))
-    ev = np.empty((2, 2 * n))
-    vm = np.empty((14, m))
-    D2 = np.empty((3, m))
+    fl = np.empty((20, 2 * n))
+    vm = np.empty((17, m))
     X = np.empty((2, m, n))
     mm = np.empty((6, m, m))
     ist = np.empty((2, max(n, m)), dtype=np.int64)
-    lo, hi, r, wt, w2i, sn = fl[0], fl[1], fl[2], fl[3], fl[4], fl[5]
-    z, t, zp, y, ya, yb, ub, npv = fl[6], fl[7], fl[8], fl[9], fl[10], fl[11], fl[12], fl[13]
-    zv, rb, sg = fl[14], fl[15], fl[16]
-    ev_a, ev_s = ev[0], ev[1]
-    fv, lam, g, d, plam, b, v = vm[0], vm[1], vm[2], vm[3], vm[4], vm[5], vm[6]
-    fd, lam_e, c_e, b_e, gv, lam0 = vm[7], vm[8], vm[9], vm[10], vm[11], vm[12]
-    D, DG, DA = D2[0], D2[1], D2[2]
-    A, H, L, G, LG, LA = mm[0], mm[1], mm[2], mm[3], mm[4], mm[5]
-    sp, M = X[0], X[1]
-    st, eq = ist[0], ist[1]
+    # rows of fl: lo, hi, r, wt, w2i (1 / w^2), sn (|s_i|_1), z, t, zp, the fallback's y, ya,
+    # yb, ub, npv, zv, rb, then sg, a row of NaN, ev_a, ev_s (the line search's 2 n events);
+    # of vm: fv, lam, g, d, plam, b, v, the fallback's fd, lam_e, c_e, b_e, gv, then lam0, a
+    # row of NaN, D, DG, DA; of mm: A, H, L, G, LG, LA; of X: sp (S of the pose), M; of ist: st
+    # (the free set, active bounds), eq (active equations). One view per line (a tuple of
+    # views costs compile time); the fallback makes the views of its own rows.
+    lo = fl[0]
+    hi = fl[1]
+    r = fl[2]
+    wt = fl[3]
+    w2i = fl[4]
+    sn = fl[5]
+    z = fl[6]
+    t = fl[7]
+    zp = fl[8]
+    sg = fl[16]
+    ev_a = fl[18]
+    ev_s = fl[19]
+    fv = vm[0]
+    lam = vm[1]
+    g = vm[2]
+    d = vm[3]
+    plam = vm[4]
+    b = vm[5]
+    v = vm[6]
+    lam0 = vm[12]
+    D = vm[14]
+    DA = vm[16]
+    A = mm[0]
+    H = mm[1]
+    L = mm[2]
+    LA = mm[5]
+    sp = X[0]
+    st = ist[0]
     for i in range(n):
         fl[17, i] = np.nan
     for a in range(m):
@@ -854,8 +907,7 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
             else:
                 # (full rank: from the equality-constrained minimum lam0 of the default start)
                 gi, code, gsteps, res, scale, margin, kkt, trA = _fallback(
-                    tol, sp, fv, lo, hi, r, wt, sn, lam, fd, M, y, ya, yb, ub, st, npv, zv, rb,
-                    eq, lam_e, c_e, G, LG, DG, b_e, gv, v, full_rank, lam0, t, g, sg, A, trA)
+                    tol, full_rank, trA, fl, vm, mm, X, ist)
                 steps += gsteps
                 prov = 7
                 # polish the multipliers (or, for a wrench within the tolerance band outside the
