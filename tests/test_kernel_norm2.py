@@ -251,8 +251,9 @@ def test_large_tension_ratio_bounded(ratio):
 
 
 # ---------------------------------------------------------------------------- any m
+@pytest.mark.parametrize("max_iter", [kn.DEFAULT_MAX_ITER, 0])  # Newton; the active-set method
 @pytest.mark.parametrize(("m", "n"), [(1, 3), (2, 4), (3, 5), (3, 8), (6, 8), (6, 12)])
-def test_against_clarabel_and_highs(m, n):
+def test_against_clarabel_and_highs(m, n, max_iter):
     rng = np.random.default_rng(100 * m + n)
     N = 40
     S = structure(rng, N, m, n)
@@ -264,7 +265,7 @@ def test_against_clarabel_and_highs(m, n):
     F[::2] = np.einsum("pij,pj->pi", S, t0)[::2]
     r = rng.uniform(0, 2, (N, n))
     w = rng.uniform(0.5, 2.0, (N, n))
-    res = solve_norm2(S, F, lo, hi, weights=w, t_ref=r)
+    res = solve_norm2(S, F, lo, hi, weights=w, t_ref=r, max_iter=max_iter)
     check_certificates(res, S, F, lo, hi, r, w)
     n_opt = 0
     for p in range(N):
