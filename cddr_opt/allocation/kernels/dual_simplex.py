@@ -41,6 +41,15 @@ the tension scale and the costs by ``max |c|``), ``lb`` finite and ``ub`` possib
 
 The scratch is two flat arrays (floats ``F``, integers ``K``, :func:`scratch_size`) so that a
 call passes few arrays (each passed array costs reference counting on every call).
+
+Compilation (cold, self CPU a function, ``/work/team/prof_compile_self.py`` on
+:func:`.linear._linear_range`, see :mod:`.linear`): :func:`dual_simplex` is inlined into
+``_linear_range`` (numba's inliner alone costs about 2.2 s there, as the engine's IR is copied
+block by block with its whole variable scope) and compiled with it (8.0-8.6 s together with the
+pose loop and its checks); the rare paths are compiled apart, ``_primal`` 0.9-1.0 s,
+``_invert`` 0.5-0.6 s, ``_refine`` 0.25 s, ``_duals`` 0.13 s. As a plain call a pose the
+engine compiles 2.4 s faster but costs 18% more time a pose at m = 2 (5% at m = 3); the other
+splits measured are listed in :mod:`.linear`.
 """
 
 from __future__ import annotations
