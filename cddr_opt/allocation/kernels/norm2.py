@@ -62,17 +62,31 @@ which that kernel leaves ``FAILED``, are decided here.
 Compilation. The hot part (start, Newton with its evaluation and line search, the ``L D L^T``
 solves) has one specialisation per ``m`` (the number of dimensions of a tag array fixes ``m``
 at compile time, so the short loops over wrench components are unrolled); the rarely run part
-(the active-set method, its primal answer, the Farkas test and projections) takes ``m`` as a
-run-time integer and is compiled once for every ``m`` (:func:`._linalg.dim`): its loops of
-fixed length would not pay for their compile time. Newton and the start are inlined at their
-one call site each (a call with two dozen array arguments cost 30-100 ns per pose). Everything
-is compiled on the first call at that ``m`` and cached on disk (``cache=True``) for later
+(:func:`_fallback`: the active-set method, its primal answer and Farkas test, and the
+projections) takes ``m`` as a run-time integer and is compiled once for every ``m``
+(:func:`._linalg.dim`): its loops of fixed length would not pay for their compile time. Newton
+and the start are inlined at their one call site each (a call with two dozen array arguments
+cost 30-100 ns per pose). What the compile time grows with is numba's work per basic block
+and statement (each loop is several blocks) and LLVM's per library (a callee's code is
+optimised again in every caller it is linked into); inlining a large callee costs more than
+it saves, so only Newton and the start are inlined. So the scratch vectors are rows of five
+arrays (one view per line, the fallback takes the arrays and makes the views of its own rows
+only when it runs) and loops are fused where the arithmetic stays the same. Everything is
+compiled on the first call at that ``m`` and cached on disk (``cache=True``) for later
 processes. Parallel batches run blocks of poses on a thread pool (the compiled code releases
-the GIL) rather than a ``prange`` driver, which would add a second compilation. Measured on
-the 2-core development machine while it was shared with other jobs (load average 3-5; CPU
-time of ``warm(m)`` in a fresh process and a fresh cache, ``time.process_time()``): the first
-``m`` costs 11-14 s of CPU time (the code before the split, in the same conditions: 10-11 s),
-each further ``m`` 8 s (before: 11-12 s, everything was per ``m``); a later process loads one
+the GIL) rather than a ``prange`` driver, which would add a second compilation.
+
+Cold compile cost (self CPU time per compiled function, fresh cache, 2-core machine shared
+with other jobs, load average about 2; ``NUMBA_CACHE_DIR=$(mktemp -d) python
+/work/team/prof_compile_self.py "solve_norm2(S, w, 0.1, 10.0)" "import numpy as np; from
+cddr_opt.allocation.kernels import solve_norm2; S=np.random.default_rng(0).normal(size=(5, 2,
+4)); w=np.ones(2)"``, the team's tool on numba's compile events): m = 2 in all 10.3-10.5 s,
+of which :func:`_solve_range` (with the inlined start and Newton) 4.2 s, :func:`_fallback`
+3.3 s, ``ldl_factor`` 0.74 s (two signatures: the tag for the hot part, an integer for the
+fallback), ``_line_search`` 0.44 s, ``ldl_solve`` 0.38 s (two), ``_evaluate`` 0.37 s,
+``_farkas_margin`` 0.22 s, ``_project`` 0.11 s; m = 6 11.2 s. The code before these changes,
+in the same run: 12.0 s at m = 2 (``_solve_range`` 5.5, ``_dual_active_set`` 2.5,
+``_primal_answer`` 1.1, the rest as above) and 12.5 s at m = 6. A later process loads one
 ``m`` from the cache in about 0.25 s of CPU time, most of it numba's one-time start-up.
 ``python -m cddr_opt.allocation.kernels`` warms every ``m`` (``.ci/run`` does).
 
@@ -80,7 +94,12 @@ Speed: ``benchmarks/bench_kernels.py`` (results in ``benchmarks/results/kernels_
 CPU time per pose on one thread (its ``kernel_cpu_us_per_pose_one_thread``, 200,000 poses of
 each workload, best of 5, load average about 4): m = 2 (square, n = 4) 0.34 us, m = 3 (spidar,
 n = 8, binding bounds) 0.82 us, m = 6 (CoGiRo, n = 8) 1.14 us; the code before the changes
-above, in the same run: 0.41, 1.26 and 1.74 us (identical statuses and tensions).
+above, in the same run: 0.41, 1.26 and 1.74 us (identical statuses and tensions). The
+compile-time changes above left the speed as it was (``_solve_range`` on one thread, 200,000
+poses, best of 5, load average about 2): 0.332, 0.773 and 1.106 us against 0.335, 0.779 and
+1.128 us before them in the same run, with bit-identical statuses, tensions and iteration
+counts; one pose in a ``_solve_range`` call 2.05 us (m = 2) and 2.93 us (m = 6) against 2.07
+and 3.03 us (five scratch arrays instead of nine).
 
 Units: tensions and wrenches in newtons [N] (torque rows [N m]); ``S`` has unit force columns
 and moment rows [m]; ``lambda`` in [N/N] (the objective's gradient with respect to ``f`` is
