@@ -5,7 +5,9 @@ per method (:func:`drive_qp`, :func:`drive_lp`) over a range of poses ``[p0, p1)
 of :data:`_CHUNK` poses, each chunk from its poses to its verified answers:
 
 * geometry: the pattern's routine of :mod:`cddr_opt.geometry` (``_point2``, ``_point3``,
-  ``_planar_body``, ``_spatial_body``);
+  ``_planar_body``, ``_spatial_body``), chosen while numba types the driver by the type of
+  the pattern's tag (:data:`GEOMETRY_TAGS`, :func:`pattern_geometry`), so a driver compiles
+  and links its robot's routine only;
 * the input check of the front end (finite pose and wrench, ``0 <= t_min <= t_max``,
   ``t_min`` finite, no cable of zero length): a pose that fails it gets status ``invalid
   input`` (flag 1; a single pose's caller raises the general path's message instead);
@@ -23,27 +25,30 @@ A single pose is a batch of one (``p0 = 0, p1 = 1``); a batch runs the same driv
 of poses on every core (:func:`run_driver`, through :func:`.simplex.run_blocks`). So a pose
 alone and the same pose in a batch give bit-identical tensions, statuses, residuals,
 violations, duals and iteration counts, and both equal the general path's answer
-(``tests/test_latency_path.py``). The robot's constants (motion code, anchors,
-attachments, tolerances) are one packed float array (:func:`pack_robot`): numba's dispatch
-costs about 0.07 us an argument.
+(``tests/test_latency_path.py``). numba's dispatch costs about 0.1 us an array argument, so
+the robot's constants (motion code, anchors, attachments, tolerances) are one packed float
+array (:func:`pack_robot`), the outputs two arrays (tensions, and one row block of
+multipliers and :data:`INFO_FIELDS`), and :func:`drive_qp` makes the kernel's tag of ``m``
+from the pattern's (:func:`m_tag`).
 
-Compilation: :func:`drive_qp` is specialised per ``m`` (as :func:`.norm2._solve_range`),
-:func:`drive_lp` and :func:`verify_range` once for every ``m``. A driver links the kernel it
-calls, and numba optimises and generates machine code for the linked kernel again inside the
-driver (that, not a second set of argument types, is the drivers' compile cost: with the
-kernels cached, ``drive_qp`` at one ``m`` still costs about as much CPU time as the kernel's
-own first compile). Measured in a fresh cache on the shared 2-core machine (load
-average about 3, CPU time): the first ``allocate(robot, q, w, "qp")`` at ``m = 2`` costs
-about 22-25 s (numba's compile events: the kernel ``_solve_range`` about 13.5 s, of which
-the Goldfarb-Idnani fallback ``_dual_active_set`` 3.8 s; :func:`_scratch` and
-:func:`_front` with the four geometry routines about 5 s; :func:`_back` 1.9 s;
-the driver itself 3.5 s), the first
-``"lp"`` about 14 s more (``_linear_range`` about 11.5 s; the front is shared, as
-both drivers pass ``m`` as a run-time integer); batches then compile nothing more (they run
-the same drivers; before, with the single-pose drivers passing literal integers, the kernels
-were compiled twice, ``Literal[int]`` and ``int64``, and a first batch cost 10 s more).
-:func:`warm` compiles the drivers and ``python -m cddr_opt.allocation.kernels`` calls it; a
-later process loads them from numba's cache.
+Compilation: :func:`drive_qp` is specialised per motion pattern (and so per ``m``, as
+:func:`.norm2._solve_range`), :func:`drive_lp` per motion pattern (its kernel once for every
+``m``), :func:`verify_range` once. A driver links the kernel it calls, and numba optimises and
+generates machine code for the linked kernel again inside the driver: with every callee
+cached, compiling :func:`drive_qp` alone still costs about 2.5-3 s of CPU time. Measured in
+a fresh cache on the 2-core development machine (load average about 1, CPU time, numba's
+``numba:compile`` events of the first call): the first
+``allocate(robot, q, w, "qp")`` at ``m = 2`` costs about 17.5 s (the kernel
+``_solve_range`` 4.6 s, its exact fallback ``_fallback`` 3.7 s, the LDL helpers 1.3 s, the
+Newton helpers 1.3 s; the driver itself 2.5 s; :func:`_front` 1.1 s, :func:`_back` 0.7 s,
+:func:`_scratch` with NumPy's allocators 1.1 s, :func:`verify_pose` 0.45 s, the robot's
+geometry routine 0.4 s), the first ``"lp"`` 12-15.5 s more (``_linear_range`` with its
+inlined dual simplex 8-9.5 s, :func:`drive_lp` 3.1 s, the rest 2.6 s; the front is
+shared). Batches then compile nothing more. Before this layout the first qp call cost 23-24
+s: the four geometry routines were compiled (1.5 s) where one is used, ``verify_pose`` twice
+(a ``Literal[int]`` signature), and a helper returning a 19-array tuple added 1.3 s.
+:func:`warm` compiles the drivers of every pattern and ``python -m cddr_opt.allocation.kernels``
+calls it; a later process loads them from numba's cache (about 0.05 s for qp, 0.02 s for lp).
 
 Caveat for maintainers (as in :mod:`.linear`): numba's cache does not track calls across
 modules, so after editing :mod:`cddr_opt.geometry`, :mod:`.norm2`, :mod:`.linear` or
@@ -52,24 +57,23 @@ keep running the old code (``tests/test_latency_path.py`` then finds the driver 
 general path apart).
 
 Cost (``benchmarks/bench_latency.py`` and ``benchmarks/bench_allocate.py``, results in
-``benchmarks/results/latency.json`` and ``allocate.json``), measured on the shared 2-core
-machine at load average 4-5 (CPU time, which the load inflates less than wall time):
+``benchmarks/results/latency.json`` and ``allocate.json``; the README's tables):
 
-* a batch: ``allocate(robot, Q, W, "qp")`` on 1M poses of the paper's square (bounds 0.1..10
-  N) costs 0.51 us of CPU time a pose (``"lp"`` 0.54-0.57), of which the kernel's range
-  routine is about 0.35 us and geometry, check, scaling and verification about 0.15 us; every
-  step runs on the thread pool, nothing per pose on one thread (before, the NumPy problem
-  build and output check ran serially next to the parallel kernel: 0.55 / 0.64 us a pose in
-  the same run, tensions bit-identical). Spidar (m = 3, n = 8) 1.07 / 1.42 us, CoGiRo
-  (m = 6, n = 8) 1.35 / 2.71 us a pose (qp / lp).
-* one pose: ``allocate(robot, q, w, "qp")`` about 7.9 us at ``m = 2`` and 9.9 us at ``m =
-  6`` (1.6x and 1.7x one bare ``daqp.solve`` on the same pose in the same run; ``"lp"`` 7.7 /
-  9.7 us). Of that, the compiled call is about 3 us: numba's dispatch of the ten arguments
-  ~0.7 us, the kernel's own scratch ~0.4 us and solve ~0.3 us (m = 2), this module's scratch,
-  check and verification ~1.4 us (fixed costs of numba's array handling, ~0.15 us a pose in a
-  batch); the rest is the Python side of :func:`~cddr_opt.allocate` (inputs written into
-  this thread's buffers, two output arrays, the
-  :class:`~cddr_opt.allocation.result.Allocation`).
+* a batch: every step runs on the thread pool, nothing per pose on one thread; the outputs
+  are written in place (tensions ``(N, n)``, the multipliers and info as rows of one array),
+  so the caller's fields need no copies (one ``(N, n + m + 6)`` row a pose, copied out into
+  the fields, cost 70-160 ms on 1M poses, a third of the solve).
+* one pose (CPU time at load average about 1, best of 7 x 20,000 calls):
+  ``allocate(robot, q, w, "qp")`` about 7.1-7.4 us at ``m = 2`` (paper's square) and 8.5 us
+  at ``m = 6`` (CoGiRo), against 5.0 / 5.3 us for one bare ``daqp.solve`` of the same QP.
+  The compiled call is 2.6 / 3.5 us: numba's dispatch of seven arrays and two integers
+  about 0.85 us, this module's scratch, geometry, check and verification about 0.8 us, the
+  kernel's per-pose routine 0.75 / 1.3 us. The Python side of :func:`~cddr_opt.allocate`
+  is about 4.5 us: the cached plan (``dispatch._plan``: driver,
+  packed robot, bound rows) 0.2 us, the input check and the ``(1, k)`` views of the
+  caller's pose and wrench 0.75 us, the two output arrays 0.55 us, reading the info back
+  0.4 us, the :class:`~cddr_opt.allocation.result.Allocation` with its extras 1.2 us, the
+  clock 0.2 us, function calls the rest.
 """
 
 from __future__ import annotations
