@@ -322,7 +322,11 @@ def test_retry_writes_the_general_paths_answers(method):
 
 @pytest.mark.parametrize("method", ["qp", "lp"])
 def test_one_pose_from_many_threads(method):
-    """The single-pose inputs live in per-thread buffers: threads never see each other's pose."""
+    """Threads calling at once (the driver runs without the GIL) each get their own pose's answer.
+
+    The inputs are the callers' own arrays, read in place by the driver; its outputs are new
+    arrays per call.
+    """
     from concurrent.futures import ThreadPoolExecutor
 
     robot = _robot("cogiro")
@@ -357,3 +361,83 @@ def test_pattern_geometry_is_the_robots_structure_matrix(name):
                      robot.attachments, 1e-12, L, U, S, valid)
     assert valid.all()
     np.testing.assert_allclose(S, robot.structure_matrix(Q), rtol=0, atol=1e-14)
+
+
+@pytest.mark.parametrize("method", ["qp", "lp"])
+def test_plan_cache_never_accepts_what_the_general_path_rejects(method):
+    """A bound equal to a cached plan's but read differently still gets the general error."""
+    sq = CableRobot.paper_square()
+    q, w = [0.05, -0.02], [0.0, 1.0]
+    assert allocate(sq, q, w, method, 0.0, 10.0).feasible  # caches the (0.0, 10.0) plan
+    for hi in (10 + 0j, np.str_("10"), b"10", [10.0], np.array([10.0]), "10", [[10.0] * 5]):
+        etype, msg = _general_error(sq, q, w, 0.0, hi)
+        with pytest.raises(etype) as info:
+            allocate(sq, q, w, method, 0.0, hi)
+        assert str(info.value) == msg, hi
+
+
+@pytest.mark.parametrize("method", ["qp", "lp"])
+def test_signed_zero_bounds_are_their_own_plans(method):
+    """t_min = -0.0 and 0.0 compare equal; each single pose is still its own batch row."""
+    sq = CableRobot.paper_square()
+    q, w = np.array([0.05, -0.02]), np.array([0.0, 1.0])
+    for lo in (-0.0, 0.0, -0.0):
+        one = allocate(sq, q, w, method, lo, 5.0)
+        row = allocate(sq, q[None], w, method, lo, 5.0).tensions[0]
+        assert one.tensions.tobytes() == row.tobytes(), lo
+
+
+@pytest.mark.parametrize("method", ["qp", "lp"])
+def test_one_pose_input_layouts(method):
+    """Read-only, unaligned, strided, big-endian, list and tuple poses: the batch row, unchanged
+    input, and no new compiled driver signature."""
+    from cddr_opt.allocation.kernels import pose
+
+    robot = _robot("spidar")
+    rng = np.random.default_rng(4)
+    Q = _poses(robot, 3, rng)
+    W = rng.normal(size=(3, robot.dof))
+    batch = allocate(robot, Q, W, method, 0.5, 30.0)
+    drive = pose.drive_qp if method == "qp" else pose.drive_lp
+    q, w = Q[1].copy(), W[1].copy()
+    ro = q.copy()
+    ro.flags.writeable = False
+    raw = bytearray(8 * robot.dof + 1)
+    un = np.frombuffer(raw, dtype=np.float64, count=robot.dof, offset=1)
+    un[:] = q
+    allocate(robot, q, w, method, 0.5, 30.0)
+    signatures = len(drive.signatures)
+    for x in (q, ro, un, np.repeat(q, 2)[::2], q.astype(">f8"), q.tolist(), tuple(q)):
+        before = np.array(x, copy=True)
+        one = allocate(robot, x, w, method, 0.5, 30.0)
+        assert one.tensions.tobytes() == batch.tensions[1].tobytes(), type(x)
+        np.testing.assert_array_equal(np.asarray(x), before)
+    assert len(drive.signatures) == signatures
+
+
+def test_run_driver_rejects_arrays_that_do_not_fit():
+    """A wrench of the wrong width, a bounds block of the wrong shape, a non-float array."""
+    from cddr_opt.allocation.kernels.pose import run_driver
+
+    _, rob, bnd, *_ = dispatch._robot_entry(CableRobot.paper_square())
+    X = np.zeros((3, 2))
+    with pytest.raises(ValueError, match="shapes do not fit"):
+        run_driver("qp", rob, X, np.ones((3, 1)), bnd, 1)
+    with pytest.raises(ValueError, match="shapes do not fit"):
+        run_driver("lp", rob, X, np.ones((3, 2)), np.ascontiguousarray(bnd[:, :, :3]), 2)
+    with pytest.raises(ValueError, match="float64"):
+        run_driver("qp", rob, X.astype(np.float32), np.ones((3, 2)), bnd, 2)
+    T, D, info = run_driver("qp", rob, X + 0.01, np.tile([0.0, 1.0], (3, 1)), bnd, 2)
+    assert T.shape == (3, 4) and D.shape == (3, 2) and info.shape == (6, 3)
+
+
+def test_motion_tables_agree_with_the_models():
+    """The drivers' pattern codes, m tags and geometry tags agree with the robot models."""
+    from cddr_opt.allocation.kernels import norm2, pose
+    from cddr_opt.models.robot import DOF
+
+    assert set(pose.MOTION_CODES) == set(DOF)
+    for motion, code in pose.MOTION_CODES.items():
+        tag = pose.GEOMETRY_TAGS[code]
+        assert tag.ndim == code + 1
+        assert pose.m_tag(tag).shape == norm2._M_TAGS[DOF[motion]].shape

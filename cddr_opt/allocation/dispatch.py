@@ -19,6 +19,7 @@ checked at ``verify_tol`` of the problem's scale before anything is called feasi
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -26,7 +27,16 @@ from numpy.typing import ArrayLike
 
 from ..geometry import GEOMETRY_RTOL, geometry_scale
 from ..models.robot import CableRobot
-from .problem import AllocationProblem, RobotLike, build_problem, make_bounds
+from .kernels.pose import (
+    GEOMETRY_TAGS,
+    INFO_FIELDS,
+    MOTION_CODES,
+    drive_lp,
+    drive_qp,
+    pack_robot,
+    run_driver,
+)
+from .problem import AllocationProblem, RobotLike, _bound_base, build_problem, make_bounds
 from .registry import MethodInfo, OptionValue, method_info
 from .result import DEFAULT_VERIFY_TOL, Allocation, MethodOutput, empty_output, finalize
 from .status import _STATUS_NAMES, FEASIBLE, INVALID, OPTIMAL, STATUSES, Status
@@ -248,14 +258,12 @@ def _scatter(out: MethodOutput, valid: np.ndarray) -> MethodOutput:
 # ---------------------------------------------------------------------------- robot driver
 #: Per robot (by identity): what the compiled drivers need, computed once.
 _ROBOTS: dict[int, tuple] = {}
-#: Bounds ``(2, 1, n)`` of scalar ``(t_min, t_max, n)``, shared by calls (never written).
-_BOUND_ROWS: dict[tuple[float, float, int], np.ndarray] = {}
-_SCALARS = (float, int)
 #: Whether a status code means verified tensions (``Status.feasible``), by code.
 _FEASIBLE = tuple(s.feasible for s in STATUSES)
 #: A single pose's ``extras["iterations"]`` by count: one read-only ``(1,)`` array each.
 _ITERATIONS: dict[int, np.ndarray] = {}
-#: Single-pose plans by ``(id(robot), method, t_min, t_max)`` (see :func:`_plan`).
+#: Single-pose plans (:func:`_plan`) by ``(id(robot), method)`` or ``(id(robot), method,
+#: bound keys)`` (:func:`_bound_key`), at most 256.
 _PLANS: dict[tuple, tuple] = {}
 _F8 = np.dtype(np.float64)
 
@@ -272,7 +280,6 @@ def _robot_entry(robot: CableRobot) -> tuple | None:
     if entry is not None and entry[0] is robot:
         return entry
     from .kernels.feasibility import max_pivots
-    from .kernels.pose import GEOMETRY_TAGS, MOTION_CODES, drive_lp, drive_qp, pack_robot
     from .kernels.simplex import MAX_CABLES
 
     m, n = robot.dof, robot.n_cables
@@ -320,17 +327,16 @@ def _plan(robot: CableRobot, method: str, t_min: ArrayLike | None,
 def _row(v: ArrayLike, k: int) -> np.ndarray | None:
     """Return one pose's ``k`` numbers as a ``(1, k)`` C float64 array, or None.
 
-    A C-contiguous, writeable float64 vector is used in place (a view: the driver only reads
-    it); other arrays, lists and tuples are converted. None for anything that is not ``k``
-    numbers in one dimension (the general path then gives its message).
+    A C-contiguous, aligned, writeable float64 vector is used in place (a view: the driver
+    only reads it, without the GIL); other arrays, lists and tuples are converted. None for
+    anything that is not ``k`` numbers in one dimension (the general path then gives its
+    message).
     """
     if type(v) is np.ndarray:
         if v.ndim != 1 or v.shape[0] != k:
             return None
-        if v.dtype is _F8:
-            f = v.flags
-            if f.c_contiguous and f.writeable:
-                return v[None]
+        if v.dtype is _F8 and v.flags.carray:  # C-contiguous, aligned, writeable
+            return v[None]
     elif type(v) is not list and type(v) is not tuple:
         return None
     elif len(v) != k:
@@ -355,20 +361,25 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
     pose's row in a batch. What does not depend on the pose (the packed robot, the bounds'
     rows, the driver) is looked up once per ``(robot, method, t_min, t_max)`` (:func:`_plan`).
     """
-    try:
-        key = (id(robot), method, t_min, t_max)
-        plan = _PLANS.get(key)
-        if plan is None or plan[0] is not robot:
-            plan = _plan(robot, method, t_min, t_max)
-            if plan is None:
-                return None
-            if len(_PLANS) >= 256:
-                _PLANS.clear()
-            _PLANS[key] = plan
-    except TypeError:  # array bounds (not hashable): looked up on every call
+    # the plan of (robot, method, bounds): a robot's plans hold it, so its id is not reused
+    # while they exist; array bounds are not cached (looked up on every call)
+    key: tuple | None
+    if t_min is None and t_max is None:
+        key = (id(robot), method)
+    else:
+        try:
+            key = (id(robot), method, _bound_key(t_min), _bound_key(t_max))
+        except TypeError:
+            key = None
+    plan = _PLANS.get(key) if key is not None else None
+    if plan is None:
         plan = _plan(robot, method, t_min, t_max)
         if plan is None:
             return None
+        if key is not None:
+            if len(_PLANS) >= 256:
+                _PLANS.clear()
+            _PLANS[key] = plan
     _, drive, rob, gt, bnd, m, n, dof, qp = plan
     # the pose and the wrench: C float64 vectors in place ((1, k) views: the driver only
     # reads them), anything else through _row
@@ -383,7 +394,7 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
         if X is None or F is None:
             return None
     T = np.empty((1, n))
-    aux = np.empty((m + 6, 1))  # multipliers, then kernels.pose.INFO_FIELDS
+    aux = np.empty((m + len(INFO_FIELDS), 1))  # multipliers, then INFO_FIELDS
     start = time.perf_counter()
     drive(rob, gt, X, F, bnd, 0, 1, T, aux)
     elapsed = time.perf_counter() - start
@@ -404,29 +415,41 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
 
 def _bound_rows(default: np.ndarray, t_min: ArrayLike | None, t_max: ArrayLike | None,
                 n: int) -> np.ndarray | None:
-    """Return the ``(2, 1, n)`` bounds of scalar or ``(n,)`` bounds (None: the general path)."""
-    lo: ArrayLike = default[0, 0] if t_min is None else t_min
-    hi: ArrayLike = default[1, 0] if t_max is None else t_max
-    if type(lo) in _SCALARS and type(hi) in _SCALARS:
-        key = (lo, hi, n)  # 1 and 1.0 are one key (equal, same hash)
-        rows = _BOUND_ROWS.get(key)  # type: ignore[arg-type]
-        if rows is None:
-            if len(_BOUND_ROWS) >= 256:
-                _BOUND_ROWS.clear()
-            rows = np.empty((2, 1, n))
-            rows[0] = float(lo)  # type: ignore[arg-type]
-            rows[1] = float(hi)  # type: ignore[arg-type]
-            _BOUND_ROWS[key] = rows  # type: ignore[index]
-        return rows
-    if np.ndim(lo) > 1 or np.ndim(hi) > 1:
-        return None
+    """Return the ``(2, 1, n)`` rows of a single pose's bounds, or None (the general path).
+
+    ``default`` holds the robot's limits (for a bound given as None). The bounds take the
+    general path's own reading (:func:`~cddr_opt.allocation.problem._bound_base`: a scalar,
+    ``(n,)`` or ``(1, n)``); None for anything it rejects or for an invalid value (not
+    finite ``t_min``, a negative one, ``t_min > t_max``), so that the general path raises its
+    message.
+    """
     try:
-        rows = np.empty((2, 1, n))
-        rows[0, 0] = lo
-        rows[1, 0] = hi
+        lo = default[0] if t_min is None else _bound_base(t_min, 1, n, "t_min")
+        hi = default[1] if t_max is None else _bound_base(t_max, 1, n, "t_max")
     except (TypeError, ValueError):
         return None
+    rows = np.empty((2, 1, n))
+    rows[0] = lo
+    rows[1] = hi
+    with np.errstate(invalid="ignore"):
+        if not (np.isfinite(rows[0]).all() and (rows[0] >= 0.0).all()
+                and (rows[1] >= rows[0]).all()):
+            return None
     return rows
+
+
+def _bound_key(value: ArrayLike | None) -> object:
+    """Return a plan-cache key of a bound: None, an ``int``, a float with its sign; else raise.
+
+    Values that compare equal but read differently are not one key: ``10 + 0j == 10.0``
+    (the general path rejects the complex number), ``-0.0 == 0.0`` (the sign reaches the
+    tensions). TypeError for anything else (arrays, NumPy scalars but ``float64``): not cached.
+    """
+    if value is None or type(value) is int:
+        return value
+    if type(value) is float or type(value) is np.float64:
+        return (float(value), math.copysign(1.0, value))
+    raise TypeError("not a cacheable bound")
 
 
 def _writeable(a: np.ndarray) -> np.ndarray:
@@ -448,12 +471,10 @@ def _robot_batch(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, me
     by the general path (its retry backend), exactly as there. None (the general path) for
     any other input.
     """
-    if method != "qp" and method != "lp":
+    plan = _plan(robot, method, None, None)
+    if plan is None:
         return None
-    entry = _robot_entry(robot)
-    if entry is None:
-        return None
-    _, rob, bnd, m, n, dof, _, _, _ = entry
+    _, _, rob, _, bnd, m, n, dof, _ = plan
     try:
         X = np.asarray(q, dtype=np.float64)
         F = np.asarray(w, dtype=np.float64)
@@ -477,8 +498,6 @@ def _robot_batch(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, me
             return None  # the general path raises its message
         bnd = np.stack([bounds.lo, bounds.hi])
     X, F = _writeable(X), _writeable(F)
-    from .kernels.pose import run_driver
-
     start = time.perf_counter()
     T, D, info = run_driver(method, rob, X, F, bnd, m)
     status = info[0].astype(np.int8)

@@ -44,7 +44,11 @@ Newton helpers 1.3 s; the driver itself 2.5 s; :func:`_front` 1.1 s, :func:`_bac
 :func:`_scratch` with NumPy's allocators 1.1 s, :func:`verify_pose` 0.45 s, the robot's
 geometry routine 0.4 s), the first ``"lp"`` 12-15.5 s more (``_linear_range`` with its
 inlined dual simplex 8-9.5 s, :func:`drive_lp` 3.1 s, the rest 2.6 s; the front is
-shared). Batches then compile nothing more. Before this layout the first qp call cost 23-24
+shared). Batches then compile nothing more. A program
+that uses robots of several motion patterns compiles each further pattern's drivers on its
+first use (about 4 s of CPU for qp and 4.5 s for lp, measured for spidar, KNTU and CoGiRo
+after the square: the drivers are relinked for the pattern's geometry), cached afterwards;
+:func:`warm` compiles every pattern's. Before this layout the first qp call cost 23-24
 s: the four geometry routines were compiled (1.5 s) where one is used, ``verify_pose`` twice
 (a ``Literal[int]`` signature), and a helper returning a 19-array tuple added 1.3 s.
 :func:`warm` compiles the drivers of every pattern and ``python -m cddr_opt.allocation.kernels``
@@ -86,6 +90,7 @@ from numba import njit
 from numba.extending import overload
 
 from ...geometry import _planar_body, _point2, _point3, _spatial_body
+from ...models.robot import DIM, DOF
 from ..status import FAILED, FEASIBLE, INVALID, OPTIMAL, UNVERIFIED
 from .linear import _linear_range
 from .norm2 import DEFAULT_MAX_ITER, _solve_range
@@ -93,15 +98,12 @@ from .norm2 import DEFAULT_TOL as QP_TOL
 from .simplex import DEFAULT_TOL as LP_TOL
 from .simplex import run_blocks
 
-__all__ = ["GEOMETRY_TAGS", "INFO_FIELDS", "MOTION_CODES", "MOTION_M", "ROBOT_HEADER", "drive_lp",
-           "drive_qp", "m_tag", "pack_robot", "pattern_geometry", "run_driver", "verify_pose",
-           "verify_range", "warm"]
+__all__ = ["GEOMETRY_TAGS", "INFO_FIELDS", "MOTION_CODES", "ROBOT_HEADER", "drive_lp", "drive_qp",
+           "pack_robot", "pattern_geometry", "run_driver", "verify_pose", "verify_range", "warm"]
 
 #: Motion pattern -> the driver's geometry code.
 MOTION_CODES = {"2T": 0, "3T": 1, "1R2T": 2, "3R3T": 3}
-#: Motion pattern -> its wrench dimension ``m``.
-MOTION_M = {"2T": 2, "3T": 3, "1R2T": 3, "3R3T": 6}
-#: Rows of the drivers' ``info`` output ``(6, N)``, one value a pose each.
+#: The last six rows of the drivers' ``aux`` output ``(m + 6, N)``, one value a pose each.
 INFO_FIELDS = ("status", "objective", "residual", "violation", "iterations", "flag")
 #: ``flag`` values: 0 answered; 1 invalid input (status ``invalid input``; a single pose's
 #: caller raises the general path's message); 2 the kernel left the pose ``solver failed`` or
@@ -145,7 +147,7 @@ def pattern_geometry(gt: np.ndarray, X: np.ndarray, A: np.ndarray, B: np.ndarray
         matrices ``(k, m, n)`` and whether each pose is valid ``(k,)``.
     """
     code = gt.ndim - 1
-    if code < 2:
+    if gt.ndim <= 2:  # the point patterns: no attachment points, no unit vectors
         _ROUTINES[code](X, A, tiny, L, S, valid)
     else:
         _ROUTINES[code](X, A, B, tiny, L, U, S, valid)
@@ -161,7 +163,7 @@ def _pattern_geometry(gt, X, A, B, tiny, L, U, S, valid):
 
 
 #: The wrench dimension of each motion code.
-_M_OF_CODE = tuple(MOTION_M[motion] for motion in MOTION_CODES)
+_M_OF_CODE = tuple(DOF[motion] for motion in MOTION_CODES)
 
 
 def m_tag(gt: np.ndarray) -> np.ndarray:
@@ -302,8 +304,9 @@ def _front(rob, gt, X, F, bnd, c0, Xc, L, U, S, lo, hi, Fo, fu, sv, idx,
         # force_scale = max(|w|_inf, largest finite t_max, largest t_min)
         ok = valid[i]
         sc = 0.0
-        for a in range(m):
+        for a in range(m):  # the wrench read once (the caller's array, read without the GIL)
             v = F[pf, a]
+            Fo[kv, a] = v
             ok = ok and abs(v) < np.inf
             sc = max(sc, abs(v))
         for j in range(n):
@@ -321,17 +324,15 @@ def _front(rob, gt, X, F, bnd, c0, Xc, L, U, S, lo, hi, Fo, fu, sv, idx,
             for a in range(m):
                 for j in range(n):
                     S[kv, a, j] = S[i, a, j]
-        for a in range(m):
-            Fo[kv, a] = F[pf, a]
         if s == 1.0:  # x / 1 == x: the division skipped, bit for bit the same
             for a in range(m):
-                fu[kv, a] = F[pf, a]
+                fu[kv, a] = Fo[kv, a]
             for j in range(n):
                 lo[kv, j] = bnd[0, pb, j]
                 hi[kv, j] = bnd[1, pb, j]
         else:
             for a in range(m):
-                fu[kv, a] = F[pf, a] / s
+                fu[kv, a] = Fo[kv, a] / s
             for j in range(n):
                 lo[kv, j] = bnd[0, pb, j] / s
                 hi[kv, j] = bnd[1, pb, j] / s
@@ -442,7 +443,7 @@ def drive_qp(rob, gt, X, F, bnd, p0, p1, T, aux):  # pragma: no cover - compiled
     zero = p0 - p0
     max_iter = zero + DEFAULT_MAX_ITER
     n, dof = bnd.shape[2], X.shape[1]
-    d = 3 if rob[0] == 1.0 or rob[0] == 3.0 else 2
+    d = (rob.shape[0] - ROBOT_HEADER) // (2 * n)  # the anchors' dimension
     for c0 in range(p0, p1, _CHUNK):
         k = min(c0 + _CHUNK, p1) - c0
         (Xc, Tk, U, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, ref, d0, idx, its, st,
@@ -465,7 +466,7 @@ def drive_lp(rob, gt, X, F, bnd, p0, p1, T, aux):  # pragma: no cover - compiled
     max_piv = int(rob[3])
     zero = p0 - p0  # run-time integers (see drive_qp)
     n, dof = bnd.shape[2], X.shape[1]
-    d = 3 if rob[0] == 1.0 or rob[0] == 3.0 else 2
+    d = (rob.shape[0] - ROBOT_HEADER) // (2 * n)  # the anchors' dimension
     for c0 in range(p0, p1, _CHUNK):
         k = min(c0 + _CHUNK, p1) - c0
         (Xc, Tk, U, S, lo, hi, Fo, fu, lam, fk, sv, ob, ce, wt, _, _, idx, its, st,
@@ -522,13 +523,32 @@ def run_driver(method: str, rob: np.ndarray, X: np.ndarray, F: np.ndarray, bnd: 
     Returns
     -------
     T, D, info : ndarray
-        Tensions ``(N, n)`` [N], multipliers ``(N, m)`` (a Fortran-ordered view, written by
-        the driver as rows) and :data:`INFO_FIELDS` ``(6, N)``.
+        Tensions ``(N, n)`` [N]; multipliers ``(N, m)`` and :data:`INFO_FIELDS` ``(6, N)``,
+        views of one ``(m + 6, N)`` block the driver writes (``D`` Fortran-ordered).
+
+    Raises
+    ------
+    ValueError
+        Arrays that do not fit the packed robot and each other, or are not C-contiguous,
+        writeable float64 (the drivers' one compiled type).
     """
-    N, n = X.shape[0], bnd.shape[2]
+    code = int(rob[0]) if rob.ndim == 1 and rob.size > ROBOT_HEADER else -1
+    arrays = (rob, X, F, bnd)
+    if not all(isinstance(a, np.ndarray) and a.dtype == np.float64 and a.flags.carray
+               for a in arrays) or not 0 <= code < len(_M_OF_CODE):
+        raise ValueError("run_driver needs C-contiguous, writeable float64 arrays and a robot "
+                         "from pack_robot")
+    N = X.shape[0] if X.ndim == 2 else -1
+    n = bnd.shape[2] if bnd.ndim == 3 else -1
+    d = (rob.size - ROBOT_HEADER) // (2 * n) if n > 0 else 0
+    if not (m == _M_OF_CODE[code] and X.shape[1:] == (m,) and F.ndim == 2
+            and F.shape[1] == m and F.shape[0] in (1, N) and bnd.shape[:2] in ((2, 1), (2, N))
+            and rob.size == ROBOT_HEADER + 2 * n * d and d in (2, 3)):
+        raise ValueError(f"run_driver: shapes do not fit the robot (m = {_M_OF_CODE[code]}): "
+                         f"X {X.shape}, F {F.shape}, bounds {bnd.shape}, m = {m}")
     T = np.empty((N, n))
     aux = np.empty((m + len(INFO_FIELDS), N))
-    head = (rob, GEOMETRY_TAGS[int(rob[0])], X, F, bnd)
+    head = (rob, GEOMETRY_TAGS[code], X, F, bnd)
     if method == "qp":
         run_blocks(drive_qp, head, (T, aux), N)
     else:
@@ -547,7 +567,7 @@ def warm(m: int | None = None) -> None:
         Wrench dimension of the robots to serve (2T: 2, 3T and 1R2T: 3, 3R3T: 6).
     """
     for motion, code in MOTION_CODES.items():
-        k, d = MOTION_M[motion], (3 if motion in ("3T", "3R3T") else 2)
+        k, d = DOF[motion], DIM[motion]
         if m is not None and k != m:
             continue
         n = k + 2
