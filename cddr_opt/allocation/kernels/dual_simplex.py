@@ -42,7 +42,7 @@ the tension scale and the costs by ``max |c|``), ``lb`` finite and ``ub`` possib
 The scratch is two flat arrays (floats ``F``, integers ``K``, :func:`scratch_size`) so that a
 call passes few arrays (each passed array costs reference counting on every call).
 
-Compilation (cold, self CPU a function, ``/work/team/prof_compile_self.py`` on
+Compilation (cold, self CPU a function, ``benchmarks/profile_compile.py`` on
 :func:`.linear._linear_range`, see :mod:`.linear`): :func:`dual_simplex` is inlined into
 ``_linear_range`` (numba's inliner alone costs about 2.2 s there, as the engine's IR is copied
 block by block with its whole variable scope) and compiled with it (8.0-8.6 s together with the

@@ -31,7 +31,7 @@ the other engineers; CPU time of one thread, best of 5, ``time.process_time``):
   1.32 / 2.50 us with the previous two-phase tableau engine). Pivots a pose 2.02 / 3.75 /
   6.16, all of them in the dual phase. The rate on ``k`` threads is about ``k`` over these.
 * compilation: one compilation serves every ``m`` and ``n`` (run-time sizes). Cold, self CPU
-  a compiled function (``NUMBA_CACHE_DIR=$(mktemp -d) python /work/team/prof_compile_self.py
+  a compiled function (``NUMBA_CACHE_DIR=$(mktemp -d) python benchmarks/profile_compile.py
   "_linear_range(*args, 0, N, *outs)" "<imports; m = 3, n = 8 arrays; run-time ints>"``, the
   entry the drivers of :mod:`.pose` use): :func:`_linear_range` 8.0-8.6 s, ``_primal``
   0.9-1.0 s, ``_invert`` 0.5-0.6 s, ``_refine`` 0.25 s, ``_duals`` 0.13 s, NumPy's allocation

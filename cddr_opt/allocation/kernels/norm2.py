@@ -78,7 +78,7 @@ the GIL) rather than a ``prange`` driver, which would add a second compilation.
 
 Cold compile cost (self CPU time per compiled function, fresh cache, 2-core machine shared
 with other jobs, load average about 2; ``NUMBA_CACHE_DIR=$(mktemp -d) python
-/work/team/prof_compile_self.py "solve_norm2(S, w, 0.1, 10.0)" "import numpy as np; from
+benchmarks/profile_compile.py "solve_norm2(S, w, 0.1, 10.0)" "import numpy as np; from
 cddr_opt.allocation.kernels import solve_norm2; S=np.random.default_rng(0).normal(size=(5, 2,
 4)); w=np.ones(2)"``, the team's tool on numba's compile events): m = 2 in all 10.3-10.5 s,
 of which :func:`_solve_range` (with the inlined start and Newton) 4.2 s, :func:`_fallback`
@@ -794,8 +794,8 @@ def _solve_range(i0, i1, S, f, lo_all, hi_all, wt_all, ref_all, dual0, tol, max_
 
     One function for the whole range (scratch allocated once, no per-pose call): the call
     depth of the compiled code is what its compile time grows with. The vectors live in the
-    rows of one array (the output reads the tensions, multipliers and Farkas direction from
-    their rows, or from a row of NaN).
+    rows of five scratch arrays (the output reads the tensions, multipliers and Farkas
+    direction from their rows, or from a row of NaN).
     """
     m = mt.ndim
     n = S.shape[2]
