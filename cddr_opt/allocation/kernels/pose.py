@@ -459,9 +459,12 @@ def drive_qp(rob, gt, X, F, bnd, p0, p1, T, aux):  # pragma: no cover - compiled
 def drive_lp(rob, gt, X, F, bnd, p0, p1, T, aux):  # pragma: no cover - compiled
     """Solve poses ``p0 <= p < p1`` of a robot's ``lp`` (minimum 1-norm).
 
-    As :func:`drive_qp` with :func:`.linear._linear_range` (compiled once for every ``m``:
-    ``m`` is ``F``'s width); ``iterations`` are the simplex pivots, the objective in [N].
+    As :func:`drive_qp` with :func:`.linear._linear_range` (the kernel compiled once for every
+    ``m``: ``m`` is ``F``'s width; the driver once per motion pattern, by ``gt``);
+    ``iterations`` are the simplex pivots, the objective in [N].
     """
+    # the chunk's set-up repeats drive_qp's on purpose: a helper returning the scratch as one
+    # tuple of twenty arrays cost about 0.6 us a chunk (a single pose's call) and 1.3 s to compile
     m = F.shape[1]
     max_piv = int(rob[3])
     zero = p0 - p0  # run-time integers (see drive_qp)
