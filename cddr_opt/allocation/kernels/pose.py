@@ -47,8 +47,8 @@ inlined dual simplex 8-9.5 s, :func:`drive_lp` 3.1 s, the rest 2.6 s; the front 
 shared). Batches then compile nothing more. A program
 that uses robots of several motion patterns compiles each further pattern's drivers on its
 first use (about 4 s of CPU for qp and 4.5 s for lp, measured for spidar, KNTU and CoGiRo
-after the square: the drivers are relinked for the pattern's geometry), cached afterwards;
-:func:`warm` compiles every pattern's. Before this layout the first qp call cost 23-24
+after the square: the drivers are relinked for the pattern's geometry), cached afterwards.
+Before this layout the first qp call cost 23-24
 s: the four geometry routines were compiled (1.5 s) where one is used, ``verify_pose`` twice
 (a ``Literal[int]`` signature), and a helper returning a 19-array tuple added 1.3 s.
 :func:`warm` compiles the drivers of every pattern and ``python -m cddr_opt.allocation.kernels``
