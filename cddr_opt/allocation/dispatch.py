@@ -20,6 +20,7 @@ checked at ``verify_tol`` of the problem's scale before anything is called feasi
 from __future__ import annotations
 
 import math
+import struct
 import time
 
 import numpy as np
@@ -266,6 +267,9 @@ _ITERATIONS: dict[int, np.ndarray] = {}
 #: bound keys)`` (:func:`_bound_key`), at most 256.
 _PLANS: dict[tuple, tuple] = {}
 _F8 = np.dtype(np.float64)
+#: A single pose's :data:`INFO_FIELDS` as Python floats, read from its ``aux`` buffer in one call
+#: (half the cost of ``aux[m:, 0].tolist()``).
+_INFO = struct.Struct(f"@{len(INFO_FIELDS)}d")
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -398,7 +402,7 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
     start = time.perf_counter()
     drive(rob, gt, X, F, bnd, 0, 1, T, aux)
     elapsed = time.perf_counter() - start
-    st, obj, res, viol, its, flag = aux[m:, 0].tolist()
+    st, obj, res, viol, its, flag = _INFO.unpack_from(aux, 8 * m)  # (aux is C float64)
     if flag != 0.0:  # invalid input, or the retry backend decides
         return None
     if qp:
