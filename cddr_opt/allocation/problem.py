@@ -26,12 +26,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import _as_float_array as _float_array
-from .._validation import as_anchors, as_poses
+from .._validation import as_anchors, pose_array
 from ..geometry import GEOMETRY_RTOL, anchor_geometry, geometry_scale, pose_geometry
 from ..kinematics import SingularPoseError
 from ..models.robot import CableRobot
@@ -58,6 +59,11 @@ FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 #: A robot model, its anchors ``(n, 2)`` [m], or (with no poses) structure matrices.
 RobotLike = CableRobot | ArrayLike
+
+
+def _all(v: BoolArray) -> bool:
+    """``bool(v.all())`` of a 1-D mask; one pose's without the reduction (~1.3 us)."""
+    return bool(v[0]) if v.shape[0] == 1 else bool(v.all())
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -120,6 +126,19 @@ class Bounds:
                     np.array(self.hi, dtype=np.float64, order="C"))
             object.__setattr__(self, "_kernel_rows", rows)  # a cache, not a field
         return rows
+
+    def first_row_scale(self) -> float:
+        """``max(largest finite t_max, largest t_min, 0)`` [N] of the first row, remembered.
+
+        The bounds' part of a single pose's force scale (:func:`force_scale`), made once per
+        :class:`Bounds` (shared bounds are remembered across calls by :func:`make_bounds`).
+        """
+        sc = self.__dict__.get("_first_row_scale")
+        if sc is None:
+            sc = max(max((v for v in self.hi[0].tolist() if math.isfinite(v)), default=0.0),
+                     max(self.lo[0].tolist(), default=0.0), 0.0)
+            object.__setattr__(self, "_first_row_scale", sc)  # a cache, not a field
+        return sc
 
     def take(self, idx: NDArray[np.bool_] | NDArray[np.intp]) -> Bounds:
         """Return the bounds of the poses ``idx`` (a boolean mask or indices); shared rows stay."""
@@ -215,7 +234,7 @@ class AllocationProblem:
     @property
     def all_valid(self) -> bool:
         """Whether every pose has valid input."""
-        return bool(self.valid.all())
+        return _all(self.valid)
 
     def subset(self, mask: ArrayLike) -> AllocationProblem:
         """Return the sub-batch selected by a boolean mask or an index array (never single)."""
@@ -273,9 +292,7 @@ def _unit_scale(force: FloatArray, bounds: Bounds, valid: BoolArray) -> FloatArr
     if N == 1:  # one pose: the same maxima in Python floats (max is exact), no ufunc calls
         if not valid[0]:
             return None
-        sc = max(max(map(abs, force[0].tolist()), default=0.0),
-                 max((v for v in bounds.hi[0].tolist() if math.isfinite(v)), default=0.0),
-                 max(bounds.lo[0].tolist(), default=0.0), 0.0)
+        sc = max(max(map(abs, force[0].tolist()), default=0.0), bounds.first_row_scale())
         if sc == 0.0 or UNIT_RANGE[0] <= sc <= UNIT_RANGE[1]:
             return None
         return np.array([math.ldexp(1.0, math.frexp(sc)[1])])
@@ -292,6 +309,39 @@ def _unit_scale(force: FloatArray, bounds: Bounds, valid: BoolArray) -> FloatArr
 
 # ---------------------------------------------------------------------------- bounds
 _SCALARS = (float, int)
+#: Valid shared bounds by value (:func:`make_bounds`), at most :data:`_BOUNDS_SIZE`.
+_BOUNDS: dict[tuple, Bounds] = {}
+_BOUNDS_SIZE = 256
+
+
+def _all_true(N: int) -> BoolArray:
+    """Return ``np.ones(N, dtype=bool)`` (a quarter of its cost: no ``copyto`` round trip)."""
+    out = np.empty(N, dtype=bool)
+    out.fill(True)
+    return out
+
+
+def _remember(key: tuple, bounds: Bounds) -> Bounds:
+    """Store valid shared bounds under the key of their values and return them."""
+    if len(_BOUNDS) >= _BOUNDS_SIZE:
+        _BOUNDS.clear()
+    _BOUNDS[key] = bounds
+    return bounds
+
+
+def _bound_array(value: ArrayLike, name: str) -> np.ndarray:
+    """Return a bound as a float64 array of its own shape (TypeError for non-numbers)."""
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"{name} must be a number or an array of numbers")
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a number or an array of numbers") from None
+
+
+def _is_row(arr: np.ndarray, n: int) -> bool:
+    """Whether a bound array is one shared row: a scalar, ``(n,)`` or ``(1, n)``."""
+    return arr.ndim == 0 or arr.shape == (n,) or arr.shape == (1, n)
 
 
 def _bound_base(value: ArrayLike, N: int, n: int, name: str) -> np.ndarray:
@@ -299,13 +349,8 @@ def _bound_base(value: ArrayLike, N: int, n: int, name: str) -> np.ndarray:
 
     A scalar, ``(n,)`` or ``(1, n)`` bound becomes one shared ``(1, n)`` row.
     """
-    if isinstance(value, (str, bytes)):
-        raise TypeError(f"{name} must be a number or an array of numbers")
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a number or an array of numbers") from None
-    if arr.ndim == 0 or arr.shape == (n,) or arr.shape == (1, n):
+    arr = _bound_array(value, name)
+    if _is_row(arr, n):
         return np.broadcast_to(arr, (1, n))
     if arr.shape == (N, n):
         return arr
@@ -350,23 +395,40 @@ def make_bounds(
     A shared row with an invalid value always raises (it is not one pose's fault); per-pose
     rows raise only when ``per_pose`` is False (a single pose), else their poses are marked.
     """
+    key: tuple | None = None
     if type(t_min) in _SCALARS and type(t_max) in _SCALARS:  # two valid numbers: two rows
         try:
             lo_v, hi_v = float(t_min), float(t_max)  # type: ignore[arg-type]
         except OverflowError:
             lo_v = hi_v = math.nan  # an int too large: the general path below says so
         if math.isfinite(lo_v) and 0.0 <= lo_v <= hi_v:
-            return (Bounds(_readonly(np.full((1, n), lo_v)), _readonly(np.full((1, n), hi_v))),
-                    np.ones(N, dtype=bool))
-    lo = _bound_base(t_min, N, n, "t_min")
+            key = (n, lo_v, math.copysign(1.0, lo_v), hi_v, math.copysign(1.0, hi_v))
+            cached = _BOUNDS.get(key)
+            if cached is None:
+                cached = _remember(key, Bounds(_readonly(np.full((1, n), lo_v)),
+                                               _readonly(np.full((1, n), hi_v))))
+            return cached, _all_true(N)
+    lo_a = _bound_array(t_min, "t_min")
+    if _is_row(lo_a, n):  # one shared row each: remembered by their values
+        hi_a = _bound_array(t_max, "t_max")
+        if _is_row(hi_a, n):
+            key = (n, lo_a.shape, lo_a.tobytes(), hi_a.shape, hi_a.tobytes())
+            cached = _BOUNDS.get(key)
+            if cached is not None:
+                return cached, _all_true(N)
+        t_max = hi_a
+    lo = _bound_base(lo_a, N, n, "t_min")
     hi = _bound_base(t_max, N, n, "t_max")
     with np.errstate(invalid="ignore"):  # NaN compares False: the detailed checks below
         clean = bool(np.isfinite(lo).all() and (lo >= 0).all() and (hi >= lo).all())
     if clean:  # every value valid (the common case): three reductions, no messages
         if lo.shape[0] != hi.shape[0]:
             lo, hi = (np.ascontiguousarray(np.broadcast_to(b, (N, n))) for b in (lo, hi))
+        if key is not None:  # two shared rows: copies of the values (the caller's may change)
+            return (_remember(key, Bounds(_readonly(lo.copy()), _readonly(hi.copy()))),
+                    _all_true(N))
         return (Bounds(_readonly(np.ascontiguousarray(lo)), _readonly(np.ascontiguousarray(hi))),
-                np.ones(N, dtype=bool))
+                _all_true(N))
     bad_lo, msg_lo = _bound_errors(lo, "t_min", allow_inf=False)
     bad_hi, msg_hi = _bound_errors(hi, "t_max", allow_inf=True)
     with np.errstate(invalid="ignore"):
@@ -376,7 +438,7 @@ def make_bounds(
         p, i = np.argwhere(cross)[0]
         lo_b, hi_b = np.broadcast_arrays(lo, hi)
         msg_cross = [f"t_min > t_max for cable {i + 1}: {lo_b[p, i]:g} N > {hi_b[p, i]:g} N"]
-    valid = np.ones(N, dtype=bool)
+    valid = _all_true(N)
     for bad, msgs in ((bad_lo, msg_lo), (bad_hi, msg_hi), (cross.any(axis=1), msg_cross)):
         if not msgs:
             continue
@@ -428,9 +490,9 @@ def _robot_geometry(
     """
     single = None
     if robot.motion == "2T":
-        q, single = _as_poses_marked(q)
+        q, single = pose_array(q, 2, "x")  # non-finite poses: the geometry marks them
     g = pose_geometry(robot, q)
-    tiny = GEOMETRY_RTOL * geometry_scale(robot) if not g.valid.all() else 0.0
+    tiny = GEOMETRY_RTOL * geometry_scale(robot) if not _all(g.valid) else 0.0
     return (g.q, np.ascontiguousarray(g.S), g.lengths, np.asarray(g.valid, dtype=bool),
             bool(g.single) if single is None else single, tiny)
 
@@ -483,8 +545,8 @@ def build_problem(
             raise TypeError("a robot needs poses q; pass q=None only with structure matrices S")
         S, single = _as_structure(robot)
         X = L = None
-        valid = np.isfinite(S).all(axis=(1, 2))
-        if not valid.all():
+        valid = cast(BoolArray, np.isfinite(S).all(axis=(1, 2)))
+        if not _all(valid):
             geom_msg = f"S must be finite (pose {int(np.argmin(valid))} has NaN or infinity)"
     else:
         if isinstance(robot, CableRobot):
@@ -492,10 +554,10 @@ def build_problem(
             anchors = robot.anchors
         else:  # an anchor array: the paper's planar point robot
             anchors = as_anchors(robot)
-            X, single = _as_poses_marked(x)
+            X, single = pose_array(x, 2, "x")
             L, S, valid = anchor_geometry(anchors, X)
             tiny = GEOMETRY_RTOL * (float(np.max(np.abs(anchors))) or 1.0)
-        if not valid.all():
+        if not _all(valid):
             p = int(np.argmin(valid))
             if np.isfinite(X[p]).all():
                 i = int(np.argmax(L[p] <= tiny))
@@ -513,12 +575,16 @@ def build_problem(
     N, m, n = S.shape
     per_pose = invalid == "mark" and not single
     F = _as_wrench(force, N, m)
-    fin = np.isfinite(F).all(axis=1) if F.shape[0] else np.ones(0, dtype=bool)
+    if N == 1:  # one pose: a non-finite wrench raises below, no per-pose mask needed
+        fin_all = all(map(math.isfinite, F[0].tolist()))
+    else:
+        fin = np.isfinite(F).all(axis=1) if N else np.ones(0, dtype=bool)
+        fin_all = bool(fin.all())
     if geom_msg is not None and not per_pose:
         if singular:
             raise SingularPoseError(geom_msg)
         raise ValueError(geom_msg)
-    if not fin.all():
+    if not fin_all:
         if not per_pose or N == 1 or F.strides[0] == 0:  # a shared wrench: not one pose's fault
             raise ValueError("force must be finite, got NaN or infinity")
         valid = valid & fin
@@ -527,17 +593,3 @@ def build_problem(
     F = _readonly(F)
     scale = _unit_scale(F, bounds, valid)
     return AllocationProblem(S, F, bounds, valid, single, X, L, anchors, scale)
-
-
-def _as_poses_marked(x: ArrayLike) -> tuple[FloatArray, bool]:
-    """Return planar poses ``(N, 2)`` and whether one pose was given.
-
-    Non-finite rows are kept (the geometry marks them invalid).
-    """
-    try:
-        return as_poses(x)
-    except ValueError as exc:
-        if "finite" not in str(exc):
-            raise
-        arr = np.asarray(x, dtype=float)
-        return (arr[None], True) if arr.ndim == 1 else (arr, False)
