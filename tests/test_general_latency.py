@@ -211,3 +211,44 @@ def test_single_pose_wrench_checks_unchanged() -> None:
         allocate(SQUARE, "ab", F0, "pinv", 0.1, 10.0)
     with pytest.raises(ValueError, match=r"x must have shape \(2,\) or \(N, 2\)"):
         allocate(SQUARE, [0.0, 0.0, 0.0], F0, "pinv", 0.1, 10.0)
+
+
+def test_default_option_fields_fit_every_batch() -> None:
+    from cddr_opt.allocation.methods.optimise import _constant
+
+    for N, n in ((1, 4), (3, 4), (1, 8), (3, 4)):  # remembered by (value, N, n)
+        for value in (1.0, 0.0):
+            c = _constant(value, N, n)
+            assert c.shape == (N, n) and not c.flags.writeable
+            np.testing.assert_array_equal(c, np.full((N, n), value))
+
+
+@pytest.mark.parametrize("N", [1, 3, 1])
+def test_default_weights_and_cost_are_the_explicit_ones(N: int) -> None:
+    rng = np.random.default_rng(N)
+    X, F = rng.uniform(-0.25, 0.25, (N, 2)), rng.uniform(-1.0, 1.0, (N, 2))
+    x, f = (X[0], F[0]) if N == 1 else (X, F)
+    for method, default, explicit in (("qp", {"solver": "daqp"},
+                                       {"solver": "daqp", "weights": 1.0, "t_ref": 0.0}),
+                                      ("lp", {"solver": "highs"},
+                                       {"solver": "highs", "cost": 1.0}),
+                                      ("lp", {"verify_tol": 1e-8},
+                                       {"verify_tol": 1e-8, "cost": np.ones(4)})):
+        a = allocate(SQUARE, x, f, method, 0.1, 10.0, **default)
+        b = allocate(SQUARE, x, f, method, 0.1, 10.0, **explicit)
+        np.testing.assert_array_equal(a.tensions, b.tensions)
+        np.testing.assert_array_equal(a.objective, b.objective)
+    with pytest.raises(ValueError, match="weights must be strictly positive"):
+        allocate(SQUARE, x, f, "qp", 0.1, 10.0, solver="daqp", weights=0.0)
+
+
+def test_bounded_above_is_per_bounds() -> None:
+    a, _ = make_bounds(0.1, 10.0, 1, 4, per_pose=False)
+    b, _ = make_bounds(0.1, math.inf, 1, 4, per_pose=False)
+    c, _ = make_bounds(np.zeros((2, 4)), np.array([[1.0] * 4, [1.0, 1.0, 1.0, math.inf]]), 2, 4,
+                       per_pose=True)
+    for _ in range(2):
+        assert a.bounded_above and not b.bounded_above and not c.bounded_above
+    with pytest.raises(ValueError, match="needs a finite t_max"):
+        allocate(SQUARE, X0, F0, "margin", 0.1, math.inf)
+    assert allocate(SQUARE, X0, F0, "margin", 0.1, 10.0).feasible

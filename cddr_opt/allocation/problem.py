@@ -154,8 +154,12 @@ class Bounds:
 
     @property
     def bounded_above(self) -> bool:
-        """Whether every ``t_max`` is finite."""
-        return bool(np.all(np.isfinite(self.hi)))
+        """Whether every ``t_max`` is finite (found once per :class:`Bounds`)."""
+        b = self.__dict__.get("_bounded_above")
+        if b is None:
+            b = bool(np.all(np.isfinite(self.hi)))
+            object.__setattr__(self, "_bounded_above", b)  # a cache, not a field
+        return b
 
 
 @dataclass(frozen=True, eq=False)

@@ -117,8 +117,27 @@ def _default_solver(solver: str | None, method: str, m: int) -> str:
     return solver
 
 
+def _constant(value: float, N: int, n: int) -> np.ndarray:
+    """Return the read-only ``(N, n)`` broadcast of ``value``: an option's default field.
+
+    Remembered by ``(value, N, n)`` (at most 64; ``np.broadcast_to`` costs ~4 us a call).
+    """
+    key = (value, N, n)
+    arr = _CONSTANTS.get(key)
+    if arr is None:
+        if len(_CONSTANTS) >= 64:
+            _CONSTANTS.clear()
+        arr = _CONSTANTS[key] = np.broadcast_to(np.asarray(value, dtype=float), (N, n))
+    return arr
+
+
+_CONSTANTS: dict[tuple[float, int, int], np.ndarray] = {}
+
+
 def _classify_failures(problem: AllocationProblem, status: np.ndarray) -> None:
     """Turn ``FAILED`` into ``INFEASIBLE`` where the exact test says no tensions exist."""
+    if status.shape[0] == 1 and status[0] != FAILED:  # one pose: its code, no mask
+        return
     failed = status == FAILED
     if np.any(failed):
         feas = exact_feasible(problem.subset(failed))
@@ -147,7 +166,9 @@ def _weights_and_ref(
     N, n = problem.n_poses, problem.n_cables
 
     def as_field(v: object, default: float, name: str) -> np.ndarray:
-        arr = np.asarray(default if v is None else v, dtype=float)
+        if v is None:  # the default: finite (and positive for the weights)
+            return _constant(default, N, n)
+        arr = np.asarray(v, dtype=float)
         try:
             arr = np.broadcast_to(arr, (N, n))
         except ValueError:
@@ -157,7 +178,7 @@ def _weights_and_ref(
         return arr
 
     w = as_field(weights, 1.0, "weights")
-    if np.any(w <= 0):
+    if weights is not None and np.any(w <= 0):
         raise ValueError("weights must be strictly positive")
     return w, as_field(t_ref, 0.0, "t_ref")
 
@@ -182,6 +203,8 @@ def _retry(method: str, problem: AllocationProblem, sol: KernelResult,
     them); returns the batch answer with those poses replaced.
     """
     T, status, obj = sol.tensions, sol.status, sol.objective
+    if status.shape[0] == 1 and status[0] != FAILED and status[0] != UNVERIFIED:
+        return T, status, obj, 0  # one certified pose: its code, no masks
     bad = (status == FAILED) | (status == UNVERIFIED)
     backend = RETRY_BACKEND[method]
     if not bad.any() or not backend_installed(backend):
@@ -363,7 +386,9 @@ def _highs_loop(problem: AllocationProblem, cost: np.ndarray, minmax: bool) -> t
 
 def _cost(problem: AllocationProblem, cost: object) -> np.ndarray:
     N, n = problem.n_poses, problem.n_cables
-    c = np.asarray(1.0 if cost is None else cost, dtype=float)
+    if cost is None:  # the 1-norm
+        return _constant(1.0, N, n)
+    c = np.asarray(cost, dtype=float)
     try:
         c = np.broadcast_to(c, (N, n))
     except ValueError:
