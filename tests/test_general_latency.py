@@ -252,3 +252,21 @@ def test_bounded_above_is_per_bounds() -> None:
     with pytest.raises(ValueError, match="needs a finite t_max"):
         allocate(SQUARE, X0, F0, "margin", 0.1, math.inf)
     assert allocate(SQUARE, X0, F0, "margin", 0.1, 10.0).feasible
+
+
+@pytest.mark.parametrize("N", [0, 1, 5])
+def test_polygon_gather_and_pairs_are_numpys(N: int) -> None:
+    from cddr_opt.allocation.methods.polygon import _along, _pairs
+
+    rng = np.random.default_rng(N)
+    P, ok = rng.normal(size=(N, 7, 2)), rng.normal(size=(N, 7)) > 0
+    order = np.argsort(rng.normal(size=(N, 7)), axis=1)
+    np.testing.assert_array_equal(_along(P, order),
+                                  np.take_along_axis(P, order[..., None], axis=1))
+    np.testing.assert_array_equal(_along(ok, order), np.take_along_axis(ok, order, axis=1))
+    for m in (4, 8, 4):
+        iu, ju = _pairs(m)
+        ref = np.triu_indices(m, k=1)
+        np.testing.assert_array_equal(iu, ref[0])
+        np.testing.assert_array_equal(ju, ref[1])
+        assert not iu.flags.writeable and not ju.flags.writeable

@@ -48,6 +48,7 @@ proxy). The registry marks the method ``optimal=False`` because of the default.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -162,6 +163,24 @@ def _inside(A: np.ndarray, b: np.ndarray, pts: np.ndarray, tol: np.ndarray) -> n
     return np.all(lhs - b[:, None, :] <= tol[:, None, None], axis=2)
 
 
+def _along(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Return ``a[p, idx[p, k]]`` for ``a`` ``(N, C)`` or ``(N, C, d)`` and ``idx`` ``(N, C)``.
+
+    ``np.take_along_axis`` on axis 1 as one fancy index (the same gather, a third of its cost
+    on a single pose).
+    """
+    return a[np.arange(a.shape[0])[:, None], idx]
+
+
+@lru_cache(maxsize=32)
+def _pairs(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """``np.triu_indices(m, k=1)`` (read-only, made once per ``m``: ~20 us a call)."""
+    iu, ju = np.triu_indices(m, k=1)
+    iu.setflags(write=False)
+    ju.setflags(write=False)
+    return iu, ju
+
+
 def _shoelace(V: np.ndarray, count: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Areas and area centroids of counterclockwise NaN-padded polygons ``(N, K, 2)``."""
     K = V.shape[1]
@@ -172,7 +191,7 @@ def _shoelace(V: np.ndarray, count: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     mean = Vz.sum(axis=1) / safe_count[:, None]
     W = np.where(valid[..., None], V - mean[:, None, :], 0.0)  # shifted for accuracy
     nxt = np.where(idx + 1 < count[:, None], idx + 1, 0)
-    Wn = np.take_along_axis(W, nxt[..., None], axis=1)
+    Wn = _along(W, nxt)
     cross = np.where(valid, W[..., 0] * Wn[..., 1] - W[..., 1] * Wn[..., 0], 0.0)
     area2 = cross.sum(axis=1)
     diam2 = np.max(np.sum(W * W, axis=2), axis=1)
@@ -210,7 +229,7 @@ def _vertices(
     """Ordered, merged vertices ``(N, C, 2)`` (NaN padded) and counts of ``A lambda <= b``."""
     m = A.shape[1]
     # every pairwise intersection of the m constraint lines, for the whole chunk at once
-    iu, ju = np.triu_indices(m, k=1)
+    iu, ju = _pairs(m)
     Ai, Aj, bi, bj = A[:, iu], A[:, ju], b[:, iu], b[:, ju]
     det = Ai[..., 0] * Aj[..., 1] - Ai[..., 1] * Aj[..., 0]
     scale = np.hypot(Ai[..., 0], Ai[..., 1]) * np.hypot(Aj[..., 0], Aj[..., 1])
@@ -227,18 +246,18 @@ def _vertices(
     mean = np.where(ok[..., None], P, 0.0).sum(axis=1) / np.maximum(cnt, 1)[:, None]
     ang = np.arctan2(P[..., 1] - mean[:, None, 1], P[..., 0] - mean[:, None, 0])
     order = np.argsort(np.where(ok, ang, np.inf), axis=1, kind="stable")
-    P = np.take_along_axis(P, order[..., None], axis=1)
-    ok = np.take_along_axis(ok, order, axis=1)
+    P = _along(P, order)
+    ok = _along(ok, order)
     # merge coincident intersections (three or more lines through a vertex): around a convex
     # polygon they are neighbours in angle (the last valid one wraps around to the first)
     idx = np.arange(C)[None, :]
     prev = np.where(idx == 0, np.maximum(cnt - 1, 0)[:, None], idx - 1)
-    gap = np.linalg.norm(P - np.take_along_axis(P, prev[..., None], axis=1), axis=2)
+    gap = np.linalg.norm(P - _along(P, prev), axis=2)
     dup = ok & (gap <= 10.0 * tol_abs[:, None]) & ((idx > 0) | (cnt[:, None] > 1))
     dup[:, 0] &= ~np.all(dup | ~ok, axis=1)  # all candidates coincide: keep one point
     keep = ok & ~dup
     order = np.argsort(~keep, axis=1, kind="stable")  # kept first, order preserved
-    V = np.take_along_axis(P, order[..., None], axis=1)
+    V = _along(P, order)
     count = keep.sum(axis=1)
     V[idx >= count[:, None]] = np.nan
     return V, count
