@@ -270,3 +270,24 @@ def test_polygon_gather_and_pairs_are_numpys(N: int) -> None:
         np.testing.assert_array_equal(iu, ref[0])
         np.testing.assert_array_equal(ju, ref[1])
         assert not iu.flags.writeable and not ju.flags.writeable
+
+
+def test_scaled_bounds_are_per_factor() -> None:
+    b, _ = make_bounds(np.array([100.0, 200.0, 300.0, 400.0]), 5000.0, 1, 4, per_pose=False)
+    for s in (8192.0, 4096.0, 8192.0, 0.5, -0.0, 0.0, -0.0):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            got = b.scaled(np.array([s]))
+            want_lo, want_hi = b.lo / s, b.hi / s
+        np.testing.assert_array_equal(got.lo, want_lo)
+        np.testing.assert_array_equal(got.hi, want_hi)
+        np.testing.assert_array_equal(np.signbit(got.hi), np.signbit(want_hi))
+    two = b.scaled(np.array([2.0, 4.0]))  # a batch: per-pose rows, never remembered
+    np.testing.assert_array_equal(two.hi, [[2500.0] * 4, [1250.0] * 4])
+    cogiro = CableRobot.preset("cogiro")  # limits 100..5000 N: every pose is rescaled
+    q = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])
+    w = cogiro.holding_wrench(q)
+    for f in (w, 1e-3 * w, w):
+        one = allocate(cogiro, q, f, "linf", 100.0, np.full(8, 5000.0))
+        ref = allocate(cogiro, [q, q], [f, f], "linf", np.full((2, 8), 100.0), 5000.0)
+        np.testing.assert_array_equal(one.tensions, ref.tensions[0])
+        assert one.status == ref.status[0]

@@ -147,8 +147,21 @@ class Bounds:
         return Bounds(_readonly(self.lo[idx]), _readonly(self.hi[idx]))
 
     def scaled(self, s: FloatArray) -> Bounds:
-        """Return the bounds divided by ``s`` ``(N,)`` (one factor per pose): per-pose rows."""
+        """Return the bounds divided by ``s`` ``(N,)`` (one factor per pose): per-pose rows.
+
+        One pose's scaled bounds are remembered per factor (with its sign) on a shared row:
+        a robot's limits outside the unit range are scaled once, not on every call.
+        """
         col = np.asarray(s, dtype=float)[:, None]
+        if col.shape[0] == 1 and self.lo.shape[0] == 1:
+            v = float(col[0, 0])
+            key = (v, math.copysign(1.0, v))
+            hit = self.__dict__.get("_scaled")
+            if hit is not None and hit[0] == key:
+                return hit[1]
+            out = Bounds(_readonly(self.lo / col), _readonly(self.hi / col))
+            object.__setattr__(self, "_scaled", (key, out))  # a cache, not a field
+            return out
         lo, hi = self.full(col.shape[0])
         return Bounds(_readonly(lo / col), _readonly(hi / col))
 
