@@ -842,15 +842,22 @@ def _input_error(S, w, lo, hi, c, finite_hi):
     return 0
 
 
+def _writeable(a: np.ndarray) -> np.ndarray:
+    """Return ``a``, or a copy of it if it is read-only."""
+    return a if a.flags.writeable else a.copy()
+
+
 def as_batch(S: ArrayLike, w: ArrayLike, lo: ArrayLike, hi: ArrayLike,
              cost: ArrayLike | None = None,
              *, finite_hi: bool = False) -> tuple[np.ndarray, ...]:
     """Return validated C-contiguous float64 ``S (N, m, n)``, ``w (N, m)``, ``lo, hi (B, n)``.
 
     Also ``cost (B, n)`` (default ones) as the fifth array. Bounds and cost of shape ``(n,)``
-    are one shared row. Raises ValueError naming the offending input.
+    are one shared row. Raises ValueError naming the offending input. Every array returned is
+    writeable (a read-only input is copied): numba compiles a kernel once per combination of
+    read-only flags, so this keeps the LP kernels at the one compiled type ``warm`` covers.
     """
-    S = np.ascontiguousarray(S, dtype=np.float64)
+    S = _writeable(np.ascontiguousarray(S, dtype=np.float64))
     if S.ndim != 3:
         raise ValueError(f"S must have shape (N, m, n), got {S.shape}")
     N, m, n = S.shape
@@ -858,11 +865,11 @@ def as_batch(S: ArrayLike, w: ArrayLike, lo: ArrayLike, hi: ArrayLike,
         raise ValueError(f"S must have 1..{MAX_ROWS} rows (the wrench dimension m), got {m}")
     if not 1 <= n <= MAX_CABLES:
         raise ValueError(f"S must have 1..{MAX_CABLES} columns (cables), got {n}")
-    w = np.ascontiguousarray(w, dtype=np.float64)
+    w = _writeable(np.ascontiguousarray(w, dtype=np.float64))
     if w.shape != (N, m):
         raise ValueError(f"w must have shape ({N}, {m}), got {w.shape}")
     def rows(v: ArrayLike, name: str) -> np.ndarray:
-        a = np.ascontiguousarray(v, dtype=np.float64)
+        a = _writeable(np.ascontiguousarray(v, dtype=np.float64))
         if a.ndim == 1:
             a = a.reshape(1, -1)
         if a.ndim != 2 or a.shape[1] != n or a.shape[0] not in (1, N):
