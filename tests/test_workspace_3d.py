@@ -273,11 +273,11 @@ def test_null_space_margin_kernel_equals_the_direct_kernel() -> None:
     f = wr._row_factors(robot, wr.moment_length(robot))
     S = np.ascontiguousarray(G.S * f[None, :, None])
     W = WrenchSet.ellipsoid(np.full(6, 5.0), np.full(6, 30.0))
-    got = wr._margin(S, f, robot.t_min, robot.t_max, W, None, 1e-9)
+    lo, hi = wr._bounds(robot, None, None)  # the arrays' types capacity_margin_any passes
+    got = wr._margin(S, f, lo, hi, W, None, 1e-9)
     out, found = np.empty(200), np.empty(200, dtype=bool)
     Ws = W.scaled(f)
-    wr._margin_kernel(S, column_subsets(8, 5), robot.t_min, robot.t_max - robot.t_min,
-                      np.isfinite(robot.t_max), Ws.points.copy(), Ws.shape.copy(), True,
-                      np.zeros((0, 6)), 1e-9, out, found)
+    wr._margin_kernel(S, column_subsets(8, 5), lo, hi - lo, np.isfinite(hi), Ws.points,
+                      Ws.shape, True, np.zeros((0, 6)), 1e-9, out, found)
     assert found.all()
     np.testing.assert_allclose(got, out, rtol=1e-10, atol=1e-9)
