@@ -20,6 +20,55 @@ and poses, or raw structure matrices) into an :class:`AllocationProblem`:
   (:meth:`AllocationProblem.unit`), divided by a power of two (exact, so the answer scales back
   without rounding). Methods and kernels therefore only ever see force scales in
   :data:`UNIT_RANGE`.
+
+What one pose costs here
+------------------------
+A single pose through the general path of :func:`~cddr_opt.allocate` (every call but
+``"qp"``/``"lp"`` with default options on a robot) is a batch of one through the same code,
+so its cost is mostly NumPy calls on one-row arrays. What does not depend on the pose is
+remembered, each cache keyed so that it cannot serve stale data:
+
+* valid shared bounds (:func:`make_bounds`) by their values: scalars by value and sign
+  (``-0.0`` is not ``0.0``), ``(n,)``/``(1, n)`` rows by their bytes and shape, so a robot's
+  limits, another robot's, and an array changed in place after a call are each their own
+  entry; the stored rows are copies (never the caller's array), invalid bounds are never
+  stored, at most 256 entries. A remembered :class:`Bounds` keeps its derived values
+  (:meth:`Bounds.kernel_rows`, :attr:`Bounds.bounded_above`, :meth:`Bounds.first_row_scale`,
+  one pose's :meth:`Bounds.scaled` per factor);
+* :func:`~cddr_opt.geometry.geometry_scale` by the bytes of the anchors and attachments;
+* the default fields of the ``qp``/``lp``/``linf`` options by ``(value, N, n)`` and the
+  polygon's pairs of constraint lines per ``m`` (in their method modules).
+
+A single pose's masks are read as Python booleans (``valid[0]``, the wrench's finiteness
+from its list) instead of reductions. No compiled code changed (no compile time added).
+
+CPU time of one call [us] (``time.process_time``, best of 5 repeats of 20 poses, the code
+before (``814ef61``) and after in alternating runs on the shared 2-core machine; the
+square and the spidar with limits 0.1..10 and 0.1..20 N, CoGiRo with its own 100..5000 N;
+answers bit-identical to before on 30 random single poses and a 200-pose batch per row):
+
+=====================================  ==============  ==============  ==============
+call                                   square (m = 2)  spidar (m = 3)  CoGiRo (m = 6)
+=====================================  ==============  ==============  ==============
+``"qp", solver="daqp"``                288 -> 191      287 -> 178      371 -> 258
+``"qp", weights=2.0`` (batch kernel)   177 -> 96       176 -> 98       215 -> 138
+``"lp", verify_tol=1e-8``              175 -> 80       173 -> 81       220 -> 122
+``"linf"``                             169 -> 90       167 -> 89       207 -> 131
+``"pinv"``                             196 -> 137      239 -> 162      270 -> 204
+``"paper"``                            285 -> 221      --              --
+``"closed-form"``                      316 -> 247      375 -> 291      634 -> 584
+``"polygon"``                          700 -> 497      --              784 -> 599
+``"margin"``                           175 -> 102      176 -> 102      228 -> 148
+``"puncture"``                         423 -> 357      509 -> 438      809 -> 715
+raw ``S``, ``q=None``, ``"qp"``        134 -> 79       135 -> 80       182 -> 123
+=====================================  ==============  ==============  ==============
+
+:func:`build_problem` of one pose went from 70-80 to 17-20 us (bounds 22 -> 3 us, the
+geometry scale 7.5 -> 0.6 us). What is left is the method's own work (the compiled kernels'
+Python wrappers, about 20 us; NumPy linear algebra for ``pinv``, ``closed-form``,
+``polygon``), the verification (about 8 us) and the dispatch (about 15 us).
+``python benchmarks/bench_latency.py --general`` measures these calls next to
+``daqp.solve``.
 """
 
 from __future__ import annotations
