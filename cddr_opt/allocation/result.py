@@ -250,10 +250,20 @@ def finalize(
 
 def _finalize_one(problem: AllocationProblem, out: MethodOutput, method: str, elapsed: float,
                   verify_tol: float) -> Allocation:
-    """:func:`finalize` of a single pose: the same checks on Python scalars (no masking)."""
+    """:func:`finalize` of a single pose: the same checks on Python scalars (no masking).
+
+    The pose's rows go to :func:`verify_tensions`' compiled check directly (it needs no
+    ``np.errstate``): about 6 us less a call; a wrong shape still gets its message.
+    """
     T = np.array(out.tensions, dtype=float, copy=True)
     code = int(out.status[0])
-    res, viol, ok = verify_tensions(problem, T, verify_tol)
+    if T.shape == (1, problem.n_cables):
+        res, viol, ok = np.empty(1), np.empty(1), np.empty(1, dtype=bool)
+        lo, hi = problem.bounds.kernel_rows()
+        verify_range(_c(problem.S), _c(problem.force), lo, hi, T, float(verify_tol), res, viol,
+                     ok)
+    else:
+        res, viol, ok = verify_tensions(problem, T, verify_tol)  # raises its message
     claimed = code == OPTIMAL or code == FEASIBLE
     if claimed and not ok[0]:
         code = UNVERIFIED
