@@ -291,3 +291,28 @@ def test_scaled_bounds_are_per_factor() -> None:
         ref = allocate(cogiro, [q, q], [f, f], "linf", np.full((2, 8), 100.0), 5000.0)
         np.testing.assert_array_equal(one.tensions, ref.tensions[0])
         assert one.status == ref.status[0]
+
+
+@pytest.mark.parametrize("t", [[0.5, 0.5, 0.5, 0.5], [1.0, 2.0, 3.0, 4.0], [0.1, math.nan, 1.0,
+                                                                             1.0]])
+def test_single_pose_finalize_is_the_batch_check(t: list[float]) -> None:
+    from cddr_opt.allocation.result import MethodOutput, finalize
+    from cddr_opt.allocation.status import OPTIMAL
+
+    one = build_problem(SQUARE, X0, F0, 0.1, 10.0)
+    two = build_problem(SQUARE, [X0, X0], [F0, F0], 0.1, 10.0)
+    exact = allocate(SQUARE, X0, F0, "lp", 0.1, 10.0).tensions
+    for T in (np.array([t]), exact[None]):
+        a = finalize(one, MethodOutput(T, np.array([OPTIMAL], dtype=np.int8), np.ones(1), "x"),
+                     "m", 0.0)
+        b = finalize(two, MethodOutput(np.repeat(T, 2, axis=0),
+                                       np.full(2, OPTIMAL, dtype=np.int8), np.ones(2), "x"),
+                     "m", 0.0)
+        np.testing.assert_array_equal(a.tensions, b.tensions[0])
+        assert a.status == b.status[0] and a.feasible == bool(b.feasible[0])
+        for name in ("residual", "bound_violation", "objective"):
+            x, y = getattr(a, name), float(getattr(b, name)[0])
+            assert (math.isnan(x) and math.isnan(y)) or x == y
+    with pytest.raises(ValueError, match=r"tensions must have shape \(1, 4\), got \(1, 3\)"):
+        finalize(one, MethodOutput(np.zeros((1, 3)), np.array([OPTIMAL], dtype=np.int8),
+                                   np.ones(1), "x"), "m", 0.0)
