@@ -18,7 +18,7 @@ median of DAQP). Results, with the load average during the run, are written to
 (:func:`~cddr_opt.allocation.problem.build_problem`, the method, the verification): the
 methods of :data:`GENERAL_CALLS` (``qp`` with DAQP per pose, ``lp`` with a ``verify_tol``,
 ``linf``, ``pinv``, the paper's method on the square, ``closed-form``, ``polygon``,
-``margin``), next to the same ``daqp.solve`` baseline, with the CPU time per call
+``margin``, ``puncture``), next to the same ``daqp.solve`` baseline, with the CPU time per call
 (``time.process_time``, best of 3 repeats of 30 calls per pose; the machine may be shared),
 written to ``benchmarks/results/latency_general.json``.
 """
@@ -49,6 +49,7 @@ GENERAL_CALLS = (
     ("'closed-form'", "closed-form", {}),
     ("'polygon'", "polygon", {}),
     ("'margin'", "margin", {}),
+    ("'puncture'", "puncture", {}),
 )
 
 

@@ -42,33 +42,41 @@ remembered, each cache keyed so that it cannot serve stale data:
 A single pose's masks are read as Python booleans (``valid[0]``, the wrench's finiteness
 from its list) instead of reductions. No compiled code changed (no compile time added).
 
-CPU time of one call [us] (``time.process_time``, best of 5 repeats of 20 poses, the code
-before (``814ef61``) and after in alternating runs on the shared 2-core machine; the
-square and the spidar with limits 0.1..10 and 0.1..20 N, CoGiRo with its own 100..5000 N;
-answers bit-identical to before on 30 random single poses and a 200-pose batch per row):
+CPU time of one call [us], median over 30 random poses (``python
+benchmarks/bench_latency.py --general --poses 30``: ``time.process_time``, best of 3 x 30
+calls a pose; the square with limits 0.1..10 N, CoGiRo with its own 100..5000 N), the code
+before this work (``814ef61``, run with ``PYTHONPATH`` on an exported copy) and after
+(``7e6107d``) in alternating runs on the shared 2-core machine, the better of two runs each;
+``daqp.solve`` alone takes 5.2 us (square) and 5.4 us (CoGiRo) in the same runs:
 
-=====================================  ==============  ==============  ==============
-call                                   square (m = 2)  spidar (m = 3)  CoGiRo (m = 6)
-=====================================  ==============  ==============  ==============
-``"qp", solver="daqp"``                288 -> 191      287 -> 178      371 -> 258
-``"qp", weights=2.0`` (batch kernel)   177 -> 96       176 -> 98       215 -> 138
-``"lp", verify_tol=1e-8``              175 -> 80       173 -> 81       220 -> 122
-``"linf"``                             169 -> 90       167 -> 89       207 -> 131
-``"pinv"``                             196 -> 137      239 -> 162      270 -> 204
-``"paper"``                            285 -> 221      --              --
-``"closed-form"``                      316 -> 247      375 -> 291      634 -> 584
-``"polygon"``                          700 -> 497      --              784 -> 599
-``"margin"``                           175 -> 102      176 -> 102      228 -> 148
-``"puncture"``                         423 -> 357      509 -> 438      809 -> 715
-raw ``S``, ``q=None``, ``"qp"``        134 -> 79       135 -> 80       182 -> 123
-=====================================  ==============  ==============  ==============
+======================================  ==============  ==============
+call                                    square (m = 2)  CoGiRo (m = 6)
+======================================  ==============  ==============
+``"qp", solver="daqp"`` (per pose)      289 -> 165      329 -> 192
+``"lp", verify_tol=1e-8`` (kernel)      168 -> 73       215 -> 110
+``"linf"``                              161 -> 80       201 -> 118
+``"pinv"``                              190 -> 122      260 -> 206
+``"paper"``                             278 -> 214      --
+``"closed-form"``                       306 -> 237      546 -> 488
+``"polygon"``                           667 -> 483      759 -> 572
+``"margin"``                            170 -> 91       218 -> 144
+``"puncture"``                          414 -> 366      686 -> 641
+======================================  ==============  ==============
+
+The same timing on 20 poses (a script of ``process_time`` loops) gave for the spidar
+(``m = 3``, limits 0.1..20 N) 167 -> 75 (``lp``), 158 -> 81 (``linf``), 274 -> 166 (``qp``
+with DAQP), 346 -> 283 (``closed-form``), and for raw ``S`` with ``q=None`` (``"qp"``)
+133 -> 72 (square) and 170 -> 106 (CoGiRo); ``weights=`` or ``t_ref=`` on the batch kernel
+169 -> 91 (square), 215 -> 127 (CoGiRo). Every answer (tensions, statuses, objectives,
+residuals, extras) is bit-identical to before on 30 random single poses and a 200-pose batch
+of every method, option and robot above (cvxpy aside); the error messages are the tests'.
 
 :func:`build_problem` of one pose went from 70-80 to 17-20 us (bounds 22 -> 3 us, the
-geometry scale 7.5 -> 0.6 us). What is left is the method's own work (the compiled kernels'
-Python wrappers, about 20 us; NumPy linear algebra for ``pinv``, ``closed-form``,
-``polygon``), the verification (about 8 us) and the dispatch (about 15 us).
-``python benchmarks/bench_latency.py --general`` measures these calls next to
-``daqp.solve``.
+geometry scale 7.5 -> 0.6 us); the single-pose verification
+(:func:`~cddr_opt.allocation.result.finalize`) lost about 6 us. What is left is the method's
+own work (the compiled kernels' Python wrappers, about 20 us; NumPy linear algebra for
+``pinv``, ``closed-form``, ``polygon``, ``puncture``; qpsolvers for per-pose backends), the
+verification (about 5 us) and the dispatch (about 15 us).
 """
 
 from __future__ import annotations
