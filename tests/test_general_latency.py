@@ -316,3 +316,12 @@ def test_single_pose_finalize_is_the_batch_check(t: list[float]) -> None:
     with pytest.raises(ValueError, match=r"tensions must have shape \(1, 4\), got \(1, 3\)"):
         finalize(one, MethodOutput(np.zeros((1, 3)), np.array([OPTIMAL], dtype=np.int8),
                                    np.ones(1), "x"), "m", 0.0)
+
+
+def test_kernel_lookup_is_the_registrys() -> None:
+    from cddr_opt.allocation.feasibility import compiled_kernel
+    from cddr_opt.allocation.methods.optimise import _kernel
+
+    for name in ("qp", "lp", "linf", "margin", "qp"):
+        assert _kernel(name) is compiled_kernel(name) is not None
+    assert _kernel("no-such-method") is None

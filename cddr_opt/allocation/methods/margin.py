@@ -17,11 +17,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..._highs import new_highs
-from ..feasibility import compiled_kernel
 from ..problem import AllocationProblem
 from ..registry import OptionValue, register_method, warn_ignored
 from ..result import MethodOutput
 from ..status import FAILED, INFEASIBLE, OPTIMAL
+from .optimise import _kernel
 
 __all__ = ["solve_margin"]
 
@@ -67,7 +67,7 @@ def solve_margin(
     if not problem.bounded_above:
         raise ValueError("method 'margin' needs a finite t_max for every cable (the margin "
                          "to an infinite bound is unbounded)")
-    kernel = compiled_kernel("margin") if solver == "batch" else None
+    kernel = _kernel("margin") if solver == "batch" else None
     if kernel is not None:
         sol = kernel(problem.S, np.ascontiguousarray(problem.force), problem.bounds.lo,
                      problem.bounds.hi)

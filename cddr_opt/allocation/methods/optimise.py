@@ -95,10 +95,19 @@ def _check_backend(name: object, valid: tuple[str, ...], method: str) -> str:
 def _kernel(name: str) -> Callable[..., KernelResult] | None:
     """Return the compiled batch kernel of method ``name``, or None where none serves it.
 
-    ``name`` is ``"qp"``, ``"lp"`` or ``"linf"``
-    (:data:`~cddr_opt.allocation.feasibility.COMPILED_KERNELS`).
+    ``name`` is ``"qp"``, ``"lp"``, ``"linf"`` or ``"margin"``
+    (:data:`~cddr_opt.allocation.feasibility.COMPILED_KERNELS`). A kernel found is
+    remembered (its module's import is looked up once, not ~3 us on every call).
     """
-    return compiled_kernel(name)
+    kernel = _KERNELS.get(name)
+    if kernel is None:
+        kernel = compiled_kernel(name)
+        if kernel is not None:
+            _KERNELS[name] = kernel
+    return kernel
+
+
+_KERNELS: dict[str, Callable[..., KernelResult]] = {}
 
 
 def batch_available(method: str, m: int) -> bool:
