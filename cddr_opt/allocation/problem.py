@@ -76,7 +76,9 @@ geometry scale 7.5 -> 0.6 us); the single-pose verification
 (:func:`~cddr_opt.allocation.result.finalize`) lost about 6 us. What is left is the method's
 own work (the compiled kernels' Python wrappers, about 20 us; NumPy linear algebra for
 ``pinv``, ``closed-form``, ``polygon``, ``puncture``; qpsolvers for per-pose backends), the
-verification (about 5 us) and the dispatch (about 15 us).
+verification (about 5 us) and the dispatch (about 15 us). Since the table, the methods on the
+compiled kernels (``qp``, ``lp``, ``linf``, ``margin``) find their kernel once (about 3 us
+less: ``linf`` 82 -> 79 us, ``margin`` 94 -> 91 us on the square, same run).
 """
 
 from __future__ import annotations
