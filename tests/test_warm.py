@@ -36,5 +36,8 @@ def test_read_only_inputs_reuse_the_kernels_compiled_type(solve, kernel) -> None
     compiled = set(kernel.signatures)
     got = solve(_frozen(S), _frozen(w), _frozen(lo), _frozen(hi[None, :]))
     assert set(kernel.signatures) == compiled  # no new specialisation for read-only arrays
+    per_pose = solve(S, w, lo, np.tile(hi, (2, 1)))  # a shared t_min row, t_max per pose
+    assert set(kernel.signatures) == compiled
+    np.testing.assert_array_equal(per_pose.tensions, want.tensions)
     np.testing.assert_array_equal(got.status, want.status)
     np.testing.assert_array_equal(got.tensions, want.tensions)

@@ -878,9 +878,9 @@ def as_batch(S: ArrayLike, w: ArrayLike, lo: ArrayLike, hi: ArrayLike,
 
     lo_a = rows(lo, "t_min")
     hi_a = rows(hi, "t_max")
-    if lo_a.shape[0] != hi_a.shape[0]:
-        lo_a = np.ascontiguousarray(np.broadcast_to(lo_a, (N, n)))
-        hi_a = np.ascontiguousarray(np.broadcast_to(hi_a, (N, n)))
+    if lo_a.shape[0] != hi_a.shape[0]:  # the shared row repeated (a new, writeable array)
+        lo_a = lo_a if lo_a.shape[0] == N else np.repeat(lo_a, N, axis=0)
+        hi_a = hi_a if hi_a.shape[0] == N else np.repeat(hi_a, N, axis=0)
     c_a = rows(np.ones(n) if cost is None else cost, "cost")
     code = _input_error(S, w, lo_a, hi_a, c_a, finite_hi)
     if code:
