@@ -356,6 +356,8 @@ def _compute(motion: str, anchors: np.ndarray, attachments: np.ndarray, tiny: fl
              Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Run the pattern's kernel: ``(L, U, S, valid)`` of ``(N, dof)`` poses ``Q``."""
     Q = np.ascontiguousarray(Q, dtype=np.float64)
+    if not Q.flags.writeable:  # read-only poses (a design task's): the kernels' compiled type
+        Q = Q.copy()
     A = np.ascontiguousarray(anchors, dtype=np.float64)
     N, n, d = Q.shape[0], A.shape[0], A.shape[1]
     L = np.empty((N, n))
