@@ -1,4 +1,8 @@
-"""``python -m cddr_opt.allocation.kernels [m ...]``: compile (warm the cache of) the kernels."""
+"""``python -m cddr_opt.allocation.kernels [m ...]``: compile (warm the cache of) the kernels.
+
+The allocation kernels only; ``python -m cddr_opt.warm`` (:mod:`cddr_opt.warm`, what CI runs)
+warms these and every other compiled kernel of the package.
+"""
 
 from __future__ import annotations
 
