@@ -402,7 +402,8 @@ def _one_pose(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, metho
     start = time.perf_counter()
     drive(rob, gt, X, F, bnd, 0, 1, T, aux)
     elapsed = time.perf_counter() - start
-    st, obj, res, viol, its, flag = _INFO.unpack_from(aux, 8 * m)  # (aux is C float64)
+    # (aux is C float64; NumPy's stubs do not declare its buffer protocol to this Python)
+    st, obj, res, viol, its, flag = _INFO.unpack_from(aux, 8 * m)  # type: ignore[arg-type]
     if flag != 0.0:  # invalid input, or the retry backend decides
         return None
     if qp:
