@@ -114,7 +114,8 @@ def allocate(
     TypeError
         Non-numeric input or an unknown option.
     """
-    if not options and verify_tol == DEFAULT_VERIFY_TOL and type(robot) is CableRobot:
+    if ((method == "qp" or method == "lp") and not options
+            and verify_tol == DEFAULT_VERIFY_TOL and type(robot) is CableRobot):
         fast = _one_pose(robot, q, w, method, t_min, t_max)
         if fast is None and q is not None:
             fast = _robot_batch(robot, q, w, method, t_min, t_max)
