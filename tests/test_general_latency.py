@@ -325,3 +325,36 @@ def test_kernel_lookup_is_the_registrys() -> None:
     for name in ("qp", "lp", "linf", "margin", "qp"):
         assert _kernel(name) is compiled_kernel(name) is not None
     assert _kernel("no-such-method") is None
+
+
+def test_remembered_bounds_cannot_be_written_by_a_caller() -> None:
+    # shared bounds are remembered across calls: a caller's write must not reach them
+    p = build_problem(SQUARE, X0, F0, 0.2, 10.0)
+    for a in (p.bounds.lo, p.bounds.hi):
+        assert not a.flags.writeable
+        with pytest.raises(ValueError):
+            a.setflags(write=True)
+    q = build_problem(SQUARE, X0, F0, [0.2, 0.3, 0.2, 0.3], np.full(4, 9.0))
+    with pytest.raises(ValueError):
+        q.bounds.lo.setflags(write=True)
+    assert not hasattr(p.bounds, "kernel_rows")  # the compiled check's rows are private
+    res = allocate(SQUARE, X0, F0, "linf", 0.2, 10.0)
+    assert res.status == "optimal"
+    assert np.all(res.tensions >= 0.2) and np.all(res.tensions <= 10.0)
+
+
+def test_scalar_bound_cache_separates_signed_zeros() -> None:
+    # each order on its own: the second call must not be served the first's entry
+    a, _ = make_bounds(0.0, 1.0, 1, 4, per_pose=False)
+    b, _ = make_bounds(-0.0, 1.0, 1, 4, per_pose=False)
+    assert not np.signbit(a.lo).any() and np.signbit(b.lo).all()
+    c, _ = make_bounds(-0.0, 2.0, 1, 4, per_pose=False)
+    d, _ = make_bounds(0.0, 2.0, 1, 4, per_pose=False)
+    assert np.signbit(c.lo).all() and not np.signbit(d.lo).any()
+
+
+def test_a_bound_too_large_for_a_float_is_a_value_error() -> None:
+    with pytest.raises(ValueError, match="t_min is too large"):
+        allocate(SQUARE, X0, F0, "linf", 10**400, 10**401)
+    with pytest.raises(ValueError, match="t_max is too large"):
+        allocate(SQUARE, X0, F0, "linf", 0.1, 10**400)

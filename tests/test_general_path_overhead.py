@@ -76,11 +76,11 @@ def test_bounds_are_broadcast_once_per_problem() -> None:
     np.testing.assert_array_equal(p.t_min, np.full((5, 4), 0.1))
     one = build_problem(SQUARE, X0, F0, 0.1, 10.0)
     assert one.t_min is one.bounds.lo  # one pose: the shared row itself
-    lo, hi = one.bounds.kernel_rows()
+    lo, hi = one.bounds._c_rows()
     assert lo.flags.writeable and lo.flags.c_contiguous
     np.testing.assert_array_equal(lo, one.bounds.lo)
     np.testing.assert_array_equal(hi, one.bounds.hi)
-    assert one.bounds.kernel_rows()[0] is lo
+    assert one.bounds._c_rows()[0] is lo
 
 
 @pytest.mark.parametrize("method", ["pinv", "linf", "margin", "closed-form", "paper",

@@ -31,9 +31,10 @@ remembered, each cache keyed so that it cannot serve stale data:
 * valid shared bounds (:func:`make_bounds`) by their values: scalars by value and sign
   (``-0.0`` is not ``0.0``), ``(n,)``/``(1, n)`` rows by their bytes and shape, so a robot's
   limits, another robot's, and an array changed in place after a call are each their own
-  entry; the stored rows are copies (never the caller's array), invalid bounds are never
-  stored, at most 256 entries. A remembered :class:`Bounds` keeps its derived values
-  (:meth:`Bounds.kernel_rows`, :attr:`Bounds.bounded_above`, :meth:`Bounds.first_row_scale`,
+  entry; the stored rows are private read-only copies (never the caller's array; their views
+  cannot be made writeable, so no caller's write reaches another call), invalid bounds are
+  never stored, at most 256 entries. A remembered :class:`Bounds` keeps its derived values
+  (the compiled check's rows, :attr:`Bounds.bounded_above`, :meth:`Bounds.first_row_scale`,
   one pose's :meth:`Bounds.scaled` per factor);
 * :func:`~cddr_opt.geometry.geometry_scale` by the bytes of the anchors and attachments;
 * the default fields of the ``qp``/``lp``/``linf`` options by ``(value, N, n)`` and the
@@ -42,43 +43,15 @@ remembered, each cache keyed so that it cannot serve stale data:
 A single pose's masks are read as Python booleans (``valid[0]``, the wrench's finiteness
 from its list) instead of reductions. No compiled code changed (no compile time added).
 
-CPU time of one call [us], median over 30 random poses (``python
-benchmarks/bench_latency.py --general --poses 30``: ``time.process_time``, best of 3 x 30
-calls a pose; the square with limits 0.1..10 N, CoGiRo with its own 100..5000 N), the code
-before this work (``814ef61``, run with ``PYTHONPATH`` on an exported copy) and after
-(``7e6107d``) in alternating runs on the shared 2-core machine, the better of two runs each;
-``daqp.solve`` alone takes 5.2 us (square) and 5.4 us (CoGiRo) in the same runs:
-
-======================================  ==============  ==============
-call                                    square (m = 2)  CoGiRo (m = 6)
-======================================  ==============  ==============
-``"qp", solver="daqp"`` (per pose)      289 -> 165      329 -> 192
-``"lp", verify_tol=1e-8`` (kernel)      168 -> 73       215 -> 110
-``"linf"``                              161 -> 80       201 -> 118
-``"pinv"``                              190 -> 122      260 -> 206
-``"paper"``                             278 -> 214      --
-``"closed-form"``                       306 -> 237      546 -> 488
-``"polygon"``                           667 -> 483      759 -> 572
-``"margin"``                            170 -> 91       218 -> 144
-``"puncture"``                          414 -> 366      686 -> 641
-======================================  ==============  ==============
-
-The same timing on 20 poses (a script of ``process_time`` loops) gave for the spidar
-(``m = 3``, limits 0.1..20 N) 167 -> 75 (``lp``), 158 -> 81 (``linf``), 274 -> 166 (``qp``
-with DAQP), 346 -> 283 (``closed-form``), and for raw ``S`` with ``q=None`` (``"qp"``)
-133 -> 72 (square) and 170 -> 106 (CoGiRo); ``weights=`` or ``t_ref=`` on the batch kernel
-169 -> 91 (square), 215 -> 127 (CoGiRo). Every answer (tensions, statuses, objectives,
-residuals, extras) is bit-identical to before on 30 random single poses and a 200-pose batch
-of every method, option and robot above (cvxpy aside); the error messages are the tests'.
-
-:func:`build_problem` of one pose went from 70-80 to 17-20 us (bounds 22 -> 3 us, the
-geometry scale 7.5 -> 0.6 us); the single-pose verification
-(:func:`~cddr_opt.allocation.result.finalize`) lost about 6 us. What is left is the method's
-own work (the compiled kernels' Python wrappers, about 20 us; NumPy linear algebra for
-``pinv``, ``closed-form``, ``polygon``, ``puncture``; qpsolvers for per-pose backends), the
-verification (about 5 us) and the dispatch (about 15 us). Since the table, the methods on the
-compiled kernels (``qp``, ``lp``, ``linf``, ``margin``) find their kernel once (about 3 us
-less: ``linf`` 82 -> 79 us, ``margin`` 94 -> 91 us on the square, same run).
+What a call costs, per method and robot, next to one ``daqp.solve``: the table of
+``benchmarks/README.md`` generated from ``benchmarks/results/latency_general.json``
+(``python benchmarks/bench_latency.py --general``). Measured when these caches were added
+(old and new code in alternating runs; every answer bit-identical on random single poses and
+batches of every method): :func:`build_problem` of one pose went from 70-80 to 17-20 us, and
+a call of ``"lp"``/``"linf"``/``"margin"`` from about 160-170 to 75-95 us on the square. What
+is left is the method's own work (the compiled kernels' Python wrappers; NumPy linear algebra
+for ``pinv``, ``closed-form``, ``polygon``, ``puncture``; qpsolvers for per-pose backends),
+the verification and the dispatch.
 """
 
 from __future__ import annotations
@@ -132,6 +105,18 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     return a
 
 
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """Return a read-only view of a private read-only float64 copy of ``a``.
+
+    For the bounds :func:`make_bounds` remembers and shares between calls: no caller can make
+    the view writeable again (``setflags(write=True)`` raises, its base is read-only), so no
+    caller's write reaches another call.
+    """
+    own = np.array(a, dtype=np.float64, order="C")
+    own.flags.writeable = False
+    return own.view()
+
+
 @dataclass(frozen=True, eq=False)
 class Bounds:
     """Tension bounds [N]: one shared row ``(1, n)`` or one row per pose ``(N, n)``.
@@ -173,11 +158,12 @@ class Bounds:
             object.__setattr__(self, "_full", cache)  # a cache of derived views, not a field
         return cache[1], cache[2]
 
-    def kernel_rows(self) -> tuple[FloatArray, FloatArray]:
+    def _c_rows(self) -> tuple[FloatArray, FloatArray]:
         """``(lo, hi)`` as C-contiguous writeable float64 copies, the compiled kernels' one type.
 
         Made once per :class:`Bounds` (the rows are read-only, and a read-only array is another
-        compiled type); callers must not write to them.
+        compiled type). Private: only the compiled output check reads them (it never writes);
+        remembered bounds are shared between calls.
         """
         rows = self.__dict__.get("_kernel_rows")
         if rows is None:
@@ -411,6 +397,8 @@ def _bound_array(value: ArrayLike, name: str) -> np.ndarray:
         raise TypeError(f"{name} must be a number or an array of numbers")
     try:
         return np.asarray(value, dtype=float)
+    except OverflowError:
+        raise ValueError(f"{name} is too large for a float64 [N]") from None
     except (TypeError, ValueError):
         raise TypeError(f"{name} must be a number or an array of numbers") from None
 
@@ -476,13 +464,13 @@ def make_bounds(
         try:
             lo_v, hi_v = float(t_min), float(t_max)  # type: ignore[arg-type]
         except OverflowError:
-            lo_v = hi_v = math.nan  # an int too large: the general path below says so
+            lo_v = hi_v = math.nan  # an int too large: _bound_array below raises its message
         if math.isfinite(lo_v) and 0.0 <= lo_v <= hi_v:
             key = (n, lo_v, math.copysign(1.0, lo_v), hi_v, math.copysign(1.0, hi_v))
             cached = _BOUNDS.get(key)
             if cached is None:
-                cached = _remember(key, Bounds(_readonly(np.full((1, n), lo_v)),
-                                               _readonly(np.full((1, n), hi_v))))
+                cached = _remember(key, Bounds(_frozen(np.full((1, n), lo_v)),
+                                               _frozen(np.full((1, n), hi_v))))
             return cached, _all_true(N)
     lo_a = _bound_array(t_min, "t_min")
     if _is_row(lo_a, n):  # one shared row each: remembered by their values
@@ -501,7 +489,7 @@ def make_bounds(
         if lo.shape[0] != hi.shape[0]:
             lo, hi = (np.ascontiguousarray(np.broadcast_to(b, (N, n))) for b in (lo, hi))
         if key is not None:  # two shared rows: copies of the values (the caller's may change)
-            return (_remember(key, Bounds(_readonly(lo.copy()), _readonly(hi.copy()))),
+            return (_remember(key, Bounds(_frozen(lo), _frozen(hi))),
                     _all_true(N))
         return (Bounds(_readonly(np.ascontiguousarray(lo)), _readonly(np.ascontiguousarray(hi))),
                 _all_true(N))

@@ -208,7 +208,7 @@ def verify_tensions(
         raise ValueError(f"tensions must have shape ({N}, {n}), got {T.shape}")
     res, viol = np.empty(N), np.empty(N)
     ok = np.empty(N, dtype=bool)
-    lo, hi = problem.bounds.kernel_rows()
+    lo, hi = problem.bounds._c_rows()
     with np.errstate(invalid="ignore", over="ignore"):  # NaN/inf rows fail the test
         verify_range(_c(problem.S), _c(problem.force), lo, hi, _c(T), float(tol), res, viol, ok)
     return res, viol, ok
@@ -259,7 +259,7 @@ def _finalize_one(problem: AllocationProblem, out: MethodOutput, method: str, el
     code = int(out.status[0])
     if T.shape == (1, problem.n_cables):
         res, viol, ok = np.empty(1), np.empty(1), np.empty(1, dtype=bool)
-        lo, hi = problem.bounds.kernel_rows()
+        lo, hi = problem.bounds._c_rows()
         verify_range(_c(problem.S), _c(problem.force), lo, hi, T, float(verify_tol), res, viol,
                      ok)
     else:
