@@ -28,6 +28,7 @@ before the tests (``.ci/run``), and the test suite then compiles nothing it warm
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 
@@ -80,7 +81,14 @@ def warm(m: int | None = None) -> None:
         Wrench dimension of the allocation kernels, 1..6 (the robot drivers: 2, 3, 6); None
         warms all of them. The geometry, statics, workspace and dynamics kernels serve every
         ``m`` with one compilation and are always warmed.
+
+    Raises
+    ------
+    ValueError
+        ``m`` not None and not an integer 1..6.
     """
+    if m is not None and (type(m) is not int or not 1 <= m <= 6):
+        raise ValueError(f"m must be a wrench dimension 1..6 or None, got {m!r}")
     from .allocation.kernels import pose
     from .allocation.kernels import warm as warm_allocation
 
@@ -101,9 +109,14 @@ def main(argv: list[str]) -> int:
     Returns
     -------
     int
-        Exit status 0; the time taken is printed.
+        Exit status 0; the time taken is printed (argparse exits with status 2 on a
+        dimension that is not 1..6).
     """
-    ms: list[int | None] = [int(a) for a in argv] or [None]
+    ap = argparse.ArgumentParser(prog="python -m cddr_opt.warm",
+                                 description="Compile (warm numba's cache of) every kernel.")
+    ap.add_argument("m", nargs="*", type=int, choices=range(1, 7),
+                    help="wrench dimensions of the allocation kernels (default: all)")
+    ms: list[int | None] = list(ap.parse_args(argv).m) or [None]
     t0 = time.perf_counter()
     for m in ms:
         warm(m)

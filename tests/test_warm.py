@@ -41,3 +41,20 @@ def test_read_only_inputs_reuse_the_kernels_compiled_type(solve, kernel) -> None
     np.testing.assert_array_equal(per_pose.tensions, want.tensions)
     np.testing.assert_array_equal(got.status, want.status)
     np.testing.assert_array_equal(got.tensions, want.tensions)
+
+
+@pytest.mark.parametrize("m", [0, 7, 2.0, "3", True])
+def test_warm_rejects_a_dimension_that_is_not_1_to_6(m) -> None:
+    from cddr_opt.warm import warm
+
+    with pytest.raises(ValueError, match="m must be a wrench dimension"):
+        warm(m)
+
+
+def test_warm_command_rejects_bad_arguments() -> None:
+    from cddr_opt.warm import main
+
+    for argv in (["x"], ["7"]):
+        with pytest.raises(SystemExit) as e:
+            main(argv)
+        assert e.value.code == 2
