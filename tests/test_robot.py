@@ -252,3 +252,15 @@ def test_property_any_valid_robot_round_trips_through_a_file(tmp_path_factory, a
     back = CableRobot.load(path)
     np.testing.assert_array_equal(back.anchors, robot.anchors)
     assert back.name == name
+
+
+@pytest.mark.parametrize("robot", [CableRobot.paper_square(), CableRobot.preset("cogiro")],
+                         ids=["square", "cogiro"])
+def test_a_robots_arrays_cannot_be_made_writeable(robot) -> None:
+    # the compiled paths remember per-robot constants: a robot must stay as it was built
+    for name in ("anchors", "attachments", "t_min", "t_max"):
+        a = getattr(robot, name)
+        if isinstance(a, np.ndarray):
+            assert not a.flags.writeable
+            with pytest.raises(ValueError):
+                a.setflags(write=True)

@@ -104,9 +104,14 @@ def _regular_polygon(n: int, side: float) -> np.ndarray:
 
 
 def _read_only(arr: np.ndarray) -> NDArray[np.float64]:
+    """Return a read-only view of a private read-only copy (it cannot be made writeable).
+
+    (An array that owns its data can be set writeable again; a view of a read-only base
+    cannot. The compiled paths remember per-robot constants, so a robot must stay as built.)
+    """
     out = np.array(arr, dtype=float)  # a copy
     out.setflags(write=False)
-    return out
+    return out.view()
 
 
 def _affine_rank(points: np.ndarray, ref: float) -> int:
