@@ -98,6 +98,19 @@ def warm(m: int | None = None) -> None:
     _warm_dynamics()
 
 
+def _dimensions(argv: list[str]) -> list[int | None]:
+    """Return the command's wrench dimensions (``[None]``: all); exit 2 on anything but 1..6."""
+    ap = argparse.ArgumentParser(prog="python -m cddr_opt.warm",
+                                 description="Compile (warm numba's cache of) every kernel.")
+    ap.add_argument("m", nargs="*", type=int,
+                    help="wrench dimensions 1..6 of the allocation kernels (default: all)")
+    ms = ap.parse_args(argv).m
+    for m in ms:  # (argparse's choices= rejects an empty list on Python < 3.12)
+        if not 1 <= m <= 6:
+            ap.error(f"argument m: {m} is not a wrench dimension 1..6")
+    return list(ms) or [None]
+
+
 def main(argv: list[str]) -> int:
     """Warm every kernel (allocation kernels for the wrench dimensions given, default all).
 
@@ -112,11 +125,7 @@ def main(argv: list[str]) -> int:
         Exit status 0; the time taken is printed (argparse exits with status 2 on a
         dimension that is not 1..6).
     """
-    ap = argparse.ArgumentParser(prog="python -m cddr_opt.warm",
-                                 description="Compile (warm numba's cache of) every kernel.")
-    ap.add_argument("m", nargs="*", type=int, choices=range(1, 7),
-                    help="wrench dimensions of the allocation kernels (default: all)")
-    ms: list[int | None] = list(ap.parse_args(argv).m) or [None]
+    ms = _dimensions(argv)
     t0 = time.perf_counter()
     for m in ms:
         warm(m)

@@ -51,10 +51,12 @@ def test_warm_rejects_a_dimension_that_is_not_1_to_6(m) -> None:
         warm(m)
 
 
-def test_warm_command_rejects_bad_arguments() -> None:
-    from cddr_opt.warm import main
+def test_warm_command_reads_its_dimensions() -> None:
+    from cddr_opt.warm import _dimensions, main
 
-    for argv in (["x"], ["7"]):
+    assert _dimensions([]) == [None]  # no argument: every dimension (CI's call)
+    assert _dimensions(["2", "6"]) == [2, 6]
+    for argv in (["x"], ["7"], ["0"], ["2", "-1"]):
         with pytest.raises(SystemExit) as e:
             main(argv)
         assert e.value.code == 2
