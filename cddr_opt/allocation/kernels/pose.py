@@ -76,7 +76,8 @@ Cost (``benchmarks/bench_latency.py`` and ``benchmarks/bench_allocate.py``, resu
   is about 4.5 us: the cached plan (``dispatch._plan``: driver,
   packed robot, bound rows) 0.2 us, the input check and the ``(1, k)`` views of the
   caller's pose and wrench 0.75 us, the two output arrays 0.55 us, reading the info back
-  0.4 us, the :class:`~cddr_opt.allocation.result.Allocation` with its extras 1.2 us, the
+  0.2 us (one ``struct`` unpack of the ``aux`` buffer; ``tolist`` of a view was 0.4 us),
+  the :class:`~cddr_opt.allocation.result.Allocation` with its extras 1.2 us, the
   clock 0.2 us, function calls the rest.
 """
 
