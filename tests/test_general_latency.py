@@ -42,12 +42,18 @@ def test_geometry_scale_is_per_robot() -> None:
 
 
 def test_geometry_scale_follows_anchors_changed_in_place() -> None:
-    robot = CableRobot(SQUARE.anchors.copy())
-    before = geometry_scale(robot)
-    robot.anchors.setflags(write=True)  # the robot owns its copy: a determined user can
+    # a CableRobot's arrays cannot be made writeable (tests/test_robot.py); a duck-typed
+    # robot's float64 arrays can change in place: the cache is keyed by their values
+    class Like:
+        anchors = np.array(SQUARE.anchors, dtype=np.float64)
+        attachments = np.zeros_like(SQUARE.anchors)
+
+    robot = Like()
+    before = geometry_scale(robot)  # type: ignore[arg-type]
     robot.anchors[0, 0] = -7.0
-    robot.anchors.setflags(write=False)
-    assert geometry_scale(robot) == 7.0 != before
+    assert geometry_scale(robot) == 7.0 != before  # type: ignore[arg-type]
+    robot.anchors[0, 0] = SQUARE.anchors[0, 0]
+    assert geometry_scale(robot) == before  # type: ignore[arg-type]
 
 
 def test_geometry_scale_of_other_array_types() -> None:
