@@ -13,6 +13,17 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = ["as_anchors", "as_float_array", "as_poses", "as_vectors", "pose_array"]
 
 
+def kernel_array(a: ArrayLike) -> NDArray[np.float64]:
+    """Return ``a`` as a C-contiguous, writeable float64 array (copied only where needed).
+
+    The one argument type of the compiled kernels: numba compiles a kernel once per
+    combination of dtype, layout and read-only flag, so a read-only or strided input would
+    cost another compilation (seconds to tens of seconds) where this costs a copy.
+    """
+    arr = np.ascontiguousarray(a, dtype=np.float64)
+    return arr if arr.flags.writeable else arr.copy()
+
+
 def as_float_array(value: ArrayLike, name: str) -> NDArray[np.float64]:
     """``value`` as a float array; ``TypeError`` naming ``name`` if it is not numbers.
 

@@ -37,7 +37,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import pose_array
+from ._validation import kernel_array, pose_array
 
 if TYPE_CHECKING:
     from scipy.spatial.transform import Rotation
@@ -355,9 +355,7 @@ def anchor_geometry(anchors: ArrayLike, x: ArrayLike
 def _compute(motion: str, anchors: np.ndarray, attachments: np.ndarray, tiny: float,
              Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Run the pattern's kernel: ``(L, U, S, valid)`` of ``(N, dof)`` poses ``Q``."""
-    Q = np.ascontiguousarray(Q, dtype=np.float64)
-    if not Q.flags.writeable:  # read-only poses (a design task's): the kernels' compiled type
-        Q = Q.copy()
+    Q = kernel_array(Q)  # read-only poses (a design task's) copied: the kernels' one type
     A = np.ascontiguousarray(anchors, dtype=np.float64)
     N, n, d = Q.shape[0], A.shape[0], A.shape[1]
     L = np.empty((N, n))

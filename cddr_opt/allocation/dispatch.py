@@ -26,6 +26,7 @@ import time
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._validation import kernel_array
 from ..geometry import GEOMETRY_RTOL, geometry_scale
 from ..models.robot import CableRobot
 from .kernels.pose import (
@@ -458,12 +459,6 @@ def _bound_key(value: ArrayLike | None) -> object:
     raise TypeError("not a cacheable bound")
 
 
-def _writeable(a: np.ndarray) -> np.ndarray:
-    """Return ``a`` C-contiguous, writeable float64 (the drivers' one compiled type)."""
-    a = np.ascontiguousarray(a, dtype=np.float64)
-    return a if a.flags.writeable else a.copy()
-
-
 def _robot_batch(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, method: str,
                  t_min: ArrayLike | None, t_max: ArrayLike | None) -> Allocation | None:
     """Allocate a batch of a robot's poses with the compiled driver on every core, or None.
@@ -503,7 +498,7 @@ def _robot_batch(robot: CableRobot, q: ArrayLike | None, w: ArrayLike | None, me
         except (TypeError, ValueError):
             return None  # the general path raises its message
         bnd = np.stack([bounds.lo, bounds.hi])
-    X, F = _writeable(X), _writeable(F)
+    X, F = kernel_array(X), kernel_array(F)
     start = time.perf_counter()
     T, D, info = run_driver(method, rob, X, F, bnd, m)
     status = info[0].astype(np.int8)

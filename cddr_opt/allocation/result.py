@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._validation import kernel_array
 from .kernels.pose import verify_range
 from .problem import AllocationProblem
 from .status import _STATUS_NAMES, FAILED, FEASIBLE, OPTIMAL, STATUSES, UNVERIFIED, Status
@@ -210,14 +211,9 @@ def verify_tensions(
     ok = np.empty(N, dtype=bool)
     lo, hi = problem.bounds._c_rows()
     with np.errstate(invalid="ignore", over="ignore"):  # NaN/inf rows fail the test
-        verify_range(_c(problem.S), _c(problem.force), lo, hi, _c(T), float(tol), res, viol, ok)
+        verify_range(kernel_array(problem.S), kernel_array(problem.force), lo, hi,
+                     kernel_array(T), float(tol), res, viol, ok)
     return res, viol, ok
-
-
-def _c(a: np.ndarray) -> np.ndarray:
-    """Return ``a`` C-contiguous, writeable and float64 (one compiled type per argument)."""
-    a = np.ascontiguousarray(a, dtype=np.float64)
-    return a if a.flags.writeable else a.copy()
 
 
 def finalize(
@@ -260,8 +256,8 @@ def _finalize_one(problem: AllocationProblem, out: MethodOutput, method: str, el
     if T.shape == (1, problem.n_cables):
         res, viol, ok = np.empty(1), np.empty(1), np.empty(1, dtype=bool)
         lo, hi = problem.bounds._c_rows()
-        verify_range(_c(problem.S), _c(problem.force), lo, hi, T, float(verify_tol), res, viol,
-                     ok)
+        verify_range(kernel_array(problem.S), kernel_array(problem.force), lo, hi, T,
+                     float(verify_tol), res, viol, ok)
     else:
         res, viol, ok = verify_tensions(problem, T, verify_tol)  # raises its message
     claimed = code == OPTIMAL or code == FEASIBLE

@@ -116,6 +116,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike
 
+from ..._validation import kernel_array
 from ..status import FAILED, INFEASIBLE, OPTIMAL
 from ._linalg import ldl_factor, ldl_solve
 from ._threads import n_threads as _n_threads
@@ -1063,13 +1064,7 @@ def _rows(value: ArrayLike | None, N: int, n: int, name: str, default: float) ->
     else:
         raise ValueError(f"{name} must have shape ({n},), (1, {n}) or ({N}, {n}), "
                          f"got {arr.shape}")
-    return _writeable(arr)
-
-
-def _writeable(arr: np.ndarray) -> np.ndarray:
-    """``arr`` C-contiguous and writeable (copied if not): one compiled type per input."""
-    arr = np.ascontiguousarray(arr)
-    return arr if arr.flags.writeable else arr.copy()
+    return kernel_array(arr)
 
 
 def solve_norm2(
@@ -1138,7 +1133,7 @@ def solve_norm2(
     ``FAILED``, never as tensions.
     """
     try:
-        Sa = _writeable(np.asarray(S, dtype=np.float64))
+        Sa = kernel_array(np.asarray(S, dtype=np.float64))
         f = np.asarray(w, dtype=np.float64)
     except (TypeError, ValueError):
         raise TypeError("S and w must be arrays of numbers") from None
@@ -1153,7 +1148,7 @@ def solve_norm2(
         f = f.reshape(1, m)
     elif f.ndim != 2 or f.shape[1] != m or f.shape[0] not in (1, N):
         raise ValueError(f"w must have shape ({m},) or ({N}, {m}), got {f.shape}")
-    f = _writeable(f)
+    f = kernel_array(f)
     if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not 0 < tol < 1e-3:
         raise ValueError(f"tol must be a number in (0, 1e-3), got {tol!r}")
     if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) \
@@ -1171,7 +1166,7 @@ def solve_norm2(
             d0 = d0.reshape(1, m)
         elif d0.ndim != 2 or d0.shape[1] != m or d0.shape[0] not in (1, N):
             raise ValueError(f"dual0 must have shape ({m},) or ({N}, {m}), got {d0.shape}")
-        d0 = _writeable(d0)
+        d0 = kernel_array(d0)
     T = np.empty((N, n))
     status = np.empty(N, dtype=np.int8)
     obj = np.empty(N)

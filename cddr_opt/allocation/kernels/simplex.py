@@ -56,6 +56,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike
 
+from ..._validation import kernel_array
 from ..status import INFEASIBLE, OPTIMAL
 from ._threads import n_threads
 from .result import KernelResult
@@ -842,11 +843,6 @@ def _input_error(S, w, lo, hi, c, finite_hi):
     return 0
 
 
-def _writeable(a: np.ndarray) -> np.ndarray:
-    """Return ``a``, or a copy of it if it is read-only."""
-    return a if a.flags.writeable else a.copy()
-
-
 def as_batch(S: ArrayLike, w: ArrayLike, lo: ArrayLike, hi: ArrayLike,
              cost: ArrayLike | None = None,
              *, finite_hi: bool = False) -> tuple[np.ndarray, ...]:
@@ -857,7 +853,7 @@ def as_batch(S: ArrayLike, w: ArrayLike, lo: ArrayLike, hi: ArrayLike,
     writeable (a read-only input is copied): numba compiles a kernel once per combination of
     read-only flags, so this keeps the LP kernels at the one compiled type ``warm`` covers.
     """
-    S = _writeable(np.ascontiguousarray(S, dtype=np.float64))
+    S = kernel_array(S)
     if S.ndim != 3:
         raise ValueError(f"S must have shape (N, m, n), got {S.shape}")
     N, m, n = S.shape
@@ -865,11 +861,11 @@ def as_batch(S: ArrayLike, w: ArrayLike, lo: ArrayLike, hi: ArrayLike,
         raise ValueError(f"S must have 1..{MAX_ROWS} rows (the wrench dimension m), got {m}")
     if not 1 <= n <= MAX_CABLES:
         raise ValueError(f"S must have 1..{MAX_CABLES} columns (cables), got {n}")
-    w = _writeable(np.ascontiguousarray(w, dtype=np.float64))
+    w = kernel_array(w)
     if w.shape != (N, m):
         raise ValueError(f"w must have shape ({N}, {m}), got {w.shape}")
     def rows(v: ArrayLike, name: str) -> np.ndarray:
-        a = _writeable(np.ascontiguousarray(v, dtype=np.float64))
+        a = kernel_array(v)
         if a.ndim == 1:
             a = a.reshape(1, -1)
         if a.ndim != 2 or a.shape[1] != n or a.shape[0] not in (1, N):
