@@ -364,3 +364,15 @@ def test_a_bound_too_large_for_a_float_is_a_value_error() -> None:
         allocate(SQUARE, X0, F0, "linf", 10**400, 10**401)
     with pytest.raises(ValueError, match="t_max is too large"):
         allocate(SQUARE, X0, F0, "linf", 0.1, 10**400)
+
+
+def test_remembered_scaled_bounds_cannot_be_written_by_a_caller() -> None:
+    # CoGiRo's limits are outside the unit range: one pose's scaled bounds are remembered
+    robot = CableRobot.preset("cogiro")
+    q = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])
+    unit = build_problem(robot, q, robot.holding_wrench(q)).unit()
+    for a in (unit.bounds.lo, unit.bounds.hi):
+        with pytest.raises(ValueError):
+            a.setflags(write=True)
+    again = build_problem(robot, q, robot.holding_wrench(q)).unit()
+    assert again.bounds is unit.bounds  # the same remembered object: it must stay intact

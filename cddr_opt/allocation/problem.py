@@ -204,7 +204,8 @@ class Bounds:
             hit = self.__dict__.get("_scaled")
             if hit is not None and hit[0] == key:
                 return hit[1]
-            out = Bounds(_readonly(self.lo / col), _readonly(self.hi / col))
+            # remembered (and so shared between calls, as self may be): frozen as make_bounds'
+            out = Bounds(_frozen(self.lo / col), _frozen(self.hi / col))
             object.__setattr__(self, "_scaled", (key, out))  # a cache, not a field
             return out
         lo, hi = self.full(col.shape[0])
