@@ -441,3 +441,13 @@ def test_motion_tables_agree_with_the_models():
         tag = pose.GEOMETRY_TAGS[code]
         assert tag.ndim == code + 1
         assert pose.m_tag(tag).shape == norm2._M_TAGS[DOF[motion]].shape
+
+
+def test_a_single_poses_shared_iteration_count_cannot_be_written() -> None:
+    # one read-only (1,) array per count is shared by every single-pose qp result
+    robot = CableRobot.paper_square()
+    a = allocate(robot, [0.05, -0.02], [0.3, 0.4], "qp")
+    b = allocate(robot, [0.05, -0.02], [0.3, 0.4], "qp")
+    assert a.extras["iterations"].base is b.extras["iterations"].base
+    with pytest.raises(ValueError):
+        a.extras["iterations"].setflags(write=True)

@@ -275,8 +275,13 @@ _INFO = struct.Struct(f"@{len(INFO_FIELDS)}d")
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
+    """Return a read-only view of ``a`` made read-only: shared between calls, never writeable.
+
+    (An array that owns its data can be set writeable again; a view of a read-only base
+    cannot, so no caller's write reaches another call's result.)
+    """
     a.flags.writeable = False
-    return a
+    return a.view()
 
 
 def _robot_entry(robot: CableRobot) -> tuple | None:
